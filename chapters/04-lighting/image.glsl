@@ -108,7 +108,7 @@ vec3 getLighting(vec3 p, vec3 normal, vec3 colour) {
 #if LIGHT_MODE == 0
     // Directional: a fixed-height sun swinging around the sky.
     float angle = -(iTime + 1.0) * PI * 0.5;
-    vec3 toLight = normalize(vec3(cos(angle), 0.8, sin(angle)));
+    vec3 toLight = normalize(vec3(cos(angle), 0.5, sin(angle)));
 #else
     // Point light: the direction depends on where p is.
     vec3 toLight = normalize(getLightPosition() - p);
