@@ -1,0 +1,47 @@
+# shadertoy-cli: `make demo` and `make test` install whatever is missing, then do their job.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed-stamp
+SYSDEPS_STAMP := $(VENV)/.sysdeps-stamp
+OUT := out
+PYTEST_ARGS ?=
+
+.PHONY: all setup sysdeps demo test bench sheet lint golden-update clean
+
+all: test
+
+# System packages (Mesa EGL + llvmpipe, glslang-tools, python3-venv) via apt-get when absent.
+sysdeps:
+	@scripts/ensure-system-deps
+
+# The virtual environment with the project installed editable (re-made when pyproject changes).
+$(STAMP): pyproject.toml | sysdeps
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	@$(PY) -m pip install -q --upgrade pip
+	@$(PY) -m pip install -q -e '.[test]'
+	@touch $@
+
+setup: sysdeps $(STAMP)
+
+demo: setup
+	@$(PY) scripts/demo.py $(OUT)
+
+test: setup
+	@$(PY) -m pytest -q $(PYTEST_ARGS)
+
+bench: setup
+	@$(PY) bench/bench.py
+
+sheet: setup
+	@$(VENV)/bin/shadertoy chapters sheet -o docs/gallery.png
+
+lint: setup
+	@$(VENV)/bin/shadertoy lint chapters shaders
+
+golden-update: setup
+	@$(VENV)/bin/shadertoy golden update chapters
+
+clean:
+	rm -rf $(OUT) .pytest_cache build *.egg-info

@@ -1,0 +1,3 @@
+from shadertoy_cli.cli import main
+
+main()

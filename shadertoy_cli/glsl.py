@@ -1,0 +1,410 @@
+"""A small GLSL tokenizer, and the rewrite that zero-initialises uninitialised variables.
+
+WebGL guarantees a shader never sees leftover memory: Chrome's ANGLE initialises every local
+variable the code leaves uninitialised to zero, and many community shaders depend on it
+(SHADERTOY.md section 7). A desktop driver leaves them undefined, so we add the initialisers in
+the source. Zero is always a legal value of an undefined variable, so the rewrite can only make a
+render closer to the site's, never wrong.
+
+The rewrite inserts text on the line where the declaration is and never adds or removes a line,
+so line numbers stay valid; the columns it shifts are recorded for mapping messages back.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+_TOKEN_RE = re.compile(
+    r"""
+    (?P<ws>[ \t\r\f\v]+)
+  | (?P<nl>\n)
+  | (?P<lcomment>//[^\n]*)
+  | (?P<bcomment>/\*.*?(?:\*/|\Z))
+  | (?P<number>(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?[uUfF]?|0[xX][0-9a-fA-F]+[uU]?)
+  | (?P<ident>[A-Za-z_][A-Za-z0-9_]*)
+  | (?P<punct>\+\+|--|<<=|>>=|<<|>>|<=|>=|==|!=|&&|\|\||\^\^|[-+*/%&|^]=|[{}()\[\];,.=<>!~?:+\-*/%&|^])
+  | (?P<other>.)
+    """,
+    re.VERBOSE | re.DOTALL,
+)
+
+
+@dataclass(frozen=True)
+class Token:
+    kind: str  # ident | number | punct | other | pp (a whole preprocessor line)
+    text: str
+    start: int  # offset in the source
+    line: int  # 1-based
+
+
+def tokenize(code: str) -> list[Token]:
+    """Significant tokens of ``code``: comments and whitespace dropped, each preprocessor
+    directive (with its continuation lines) kept as one ``pp`` token."""
+    tokens: list[Token] = []
+    line = 1
+    pos = 0
+    at_line_start = True
+    n = len(code)
+    while pos < n:
+        if at_line_start:
+            m = re.compile(r"[ \t]*#").match(code, pos)
+            if m:
+                end = pos
+                while True:
+                    nl = code.find("\n", end)
+                    if nl == -1:
+                        end = n
+                        break
+                    if code[nl - 1] == "\\" or code[nl - 2 : nl] == "\\\r":
+                        end = nl + 1
+                        continue
+                    end = nl
+                    break
+                text = code[pos:end]
+                tokens.append(Token("pp", text, pos, line))
+                line += text.count("\n")
+                pos = end
+                continue
+        m = _TOKEN_RE.match(code, pos)
+        assert m is not None
+        kind = m.lastgroup or "other"
+        text = m.group()
+        if kind == "nl":
+            at_line_start = True
+            line += 1
+        elif kind in ("ws", "bcomment", "lcomment"):
+            line += text.count("\n")
+            if kind == "bcomment" and "\n" in text:
+                at_line_start = False
+        else:
+            at_line_start = False
+            tokens.append(Token(kind, text, pos, line))
+        pos = m.end()
+    return tokens
+
+
+def strip_comments(code: str) -> str:
+    """``code`` with comments replaced by spaces (newlines kept, so offsets and lines stay valid)."""
+
+    def blank(m: re.Match[str]) -> str:
+        return re.sub(r"[^\n]", " ", m.group())
+
+    return re.sub(r"//[^\n]*|/\*.*?(?:\*/|\Z)", blank, code, flags=re.DOTALL)
+
+
+# --- types and their zero values -------------------------------------------------------------
+
+_SCALAR_ZERO = {"float": "0.0", "int": "0", "uint": "0u", "bool": "false"}
+_VEC_RE = re.compile(r"^([biu]?)vec([234])$")
+_MAT_RE = re.compile(r"^mat([234])(?:x([234]))?$")
+_QUALIFIERS = {"highp", "mediump", "lowp", "precise", "invariant", "flat", "smooth",
+               "centroid"}
+_SKIP_QUALIFIERS = {"const", "uniform", "in", "out", "inout", "attribute", "varying", "buffer",
+                    "shared", "layout"}
+_STATEMENT_KEYWORDS = {"return", "if", "else", "for", "while", "do", "switch", "case",
+                       "default", "break", "continue", "discard", "struct", "precision"}
+
+
+def builtin_zero(type_name: str) -> str | None:
+    if type_name in _SCALAR_ZERO:
+        return _SCALAR_ZERO[type_name]
+    m = _VEC_RE.match(type_name)
+    if m:
+        inner = {"": "0.0", "i": "0", "u": "0u", "b": "false"}[m.group(1)]
+        return f"{type_name}({inner})"
+    if _MAT_RE.match(type_name):
+        return f"{type_name}(0.0)"
+    return None
+
+
+@dataclass
+class _Field:
+    type_name: str
+    array: str | None
+
+
+@dataclass(frozen=True)
+class Insertion:
+    offset: int  # where in the original code the text goes
+    text: str
+    line: int
+
+
+class _ZeroInit:
+    def __init__(self, code: str):
+        self.code = code
+        self.toks = tokenize(code)
+        self.structs: dict[str, list[_Field]] = {}
+        self.int_consts: dict[str, int] = {}
+        self.insertions: list[Insertion] = []
+
+    # zero value of a type, or None when we cannot build one
+    def zero(self, type_name: str, array: str | None = None, depth: int = 0) -> str | None:
+        if depth > 8:
+            return None
+        if array is not None:
+            count = self.array_len(array)
+            if count is None or count > 64:
+                return None
+            elem = self.zero(type_name, None, depth + 1)
+            if elem is None:
+                return None
+            return f"{type_name}[{count}](" + ", ".join([elem] * count) + ")"
+        z = builtin_zero(type_name)
+        if z is not None:
+            return z
+        fields = self.structs.get(type_name)
+        if not fields:
+            return None
+        parts = [self.zero(f.type_name, f.array, depth + 1) for f in fields]
+        if any(p is None for p in parts):
+            return None
+        return f"{type_name}(" + ", ".join(parts) + ")"  # type: ignore[arg-type]
+
+    def array_len(self, expr: str) -> int | None:
+        expr = expr.strip()
+        if re.fullmatch(r"\d+[uU]?", expr):
+            return int(expr.rstrip("uU"))
+        return self.int_consts.get(expr)
+
+    def is_type(self, text: str) -> bool:
+        return builtin_zero(text) is not None or text in self.structs
+
+    def run(self) -> list[Insertion]:
+        toks = self.toks
+        i = 0
+        n = len(toks)
+        depth = 0  # brace depth
+        paren = 0
+        stmt_start = True
+        pending_out_params: list[tuple[str, str | None, str]] = []  # for the next '{'
+        while i < n:
+            t = toks[i]
+            if t.kind == "pp":
+                m = re.match(r"\s*#\s*define\s+(\w+)\s+(\d+)\s*$", t.text)
+                if m:
+                    self.int_consts[m.group(1)] = int(m.group(2))
+                i += 1
+                continue
+            if stmt_start and paren == 0:
+                j = self.try_statement(i, depth, pending_out_params)
+                if j is not None and j > i:
+                    i = j
+                    stmt_start = True
+                    continue
+            stmt_start = False
+            if t.text == "(":
+                paren += 1
+            elif t.text == ")":
+                paren = max(0, paren - 1)
+            elif t.text == "{":
+                depth += 1
+                stmt_start = True
+                if pending_out_params:
+                    for name, arr, ty in pending_out_params:
+                        z = self.zero(ty, arr)
+                        if z is not None:
+                            self.insert_after(t, f" {name} = {z};")
+                    pending_out_params = []
+            elif t.text == "}":
+                depth = max(0, depth - 1)
+                stmt_start = True
+            elif t.text == ";":
+                stmt_start = True
+                pending_out_params = []
+            elif t.text == ")" or t.text == ":":
+                pass
+            i += 1
+        return self.insertions
+
+    def insert_after(self, tok: Token, text: str) -> None:
+        self.insertions.append(Insertion(tok.start + len(tok.text), text, tok.line))
+
+    def skip_brackets(self, i: int) -> tuple[int, str | None]:
+        """If toks[i] is '[', return (index after ']', inner text)."""
+        toks = self.toks
+        if i < len(toks) and toks[i].text == "[":
+            level = 0
+            j = i
+            while j < len(toks):
+                if toks[j].text == "[":
+                    level += 1
+                elif toks[j].text == "]":
+                    level -= 1
+                    if level == 0:
+                        inner = self.code[toks[i].start + 1 : toks[j].start]
+                        return j + 1, inner
+                j += 1
+        return i, None
+
+    def try_statement(self, i: int, depth: int, pending: list) -> int | None:
+        """Recognise a declaration (or struct / function header) starting at token i.
+
+        Returns the index just past what was handled, or None when it is not one."""
+        toks = self.toks
+        n = len(toks)
+        j = i
+        skip = False
+        while j < n and toks[j].kind == "ident" and (
+            toks[j].text in _QUALIFIERS or toks[j].text in _SKIP_QUALIFIERS
+        ):
+            if toks[j].text in _SKIP_QUALIFIERS:
+                skip = True
+            if toks[j].text == "layout":
+                return None
+            j += 1
+        if j >= n:
+            return None
+        t = toks[j]
+        if t.text == "struct":
+            return self.parse_struct(j)
+        if t.text == "void" and depth == 0 and j + 2 < n and toks[j + 2].text == "(":
+            self.collect_out_params(j + 2, pending)
+            return None
+        if t.kind != "ident" or t.text in _STATEMENT_KEYWORDS or not self.is_type(t.text):
+            return None
+        type_name = t.text
+        j += 1
+        # `float[3] a;` style or a constructor expression: leave alone
+        if j >= n or toks[j].kind != "ident":
+            return None
+        # function definition / prototype?
+        if j + 1 < n and toks[j + 1].text == "(":
+            if depth == 0:
+                self.collect_out_params(j + 1, pending)
+            return None
+        # declarators
+        while j < n and toks[j].kind == "ident":
+            name_tok = toks[j]
+            j += 1
+            j, array = self.skip_brackets(j)
+            last = toks[j - 1]
+            if j < n and toks[j].text == "=":
+                j = self.skip_initializer(j + 1)
+                if skip and toks[i].text == "const" and array is None:
+                    self.note_const(type_name, name_tok, i, j)
+            elif not skip:
+                z = self.zero(type_name, array)
+                if z is not None:
+                    self.insert_after(last, f" = {z}")
+            if j < n and toks[j].text == ",":
+                j += 1
+                continue
+            break
+        if j < n and toks[j].text == ";":
+            return j + 1
+        return None
+
+    def note_const(self, type_name: str, name_tok: Token, start: int, end: int) -> None:
+        if type_name != "int":
+            return
+        idx = self.toks.index(name_tok)
+        if idx + 2 < len(self.toks) and self.toks[idx + 1].text == "=" and \
+                self.toks[idx + 2].kind == "number" and idx + 3 < len(self.toks) and \
+                self.toks[idx + 3].text in (";", ","):
+            try:
+                self.int_consts[name_tok.text] = int(self.toks[idx + 2].text)
+            except ValueError:
+                pass
+
+    def skip_initializer(self, j: int) -> int:
+        toks = self.toks
+        level = 0
+        while j < len(toks):
+            x = toks[j].text
+            if x in "([{":
+                level += 1
+            elif x in ")]}":
+                if level == 0:
+                    return j
+                level -= 1
+            elif level == 0 and x in (",", ";"):
+                return j
+            j += 1
+        return j
+
+    def parse_struct(self, j: int) -> int | None:
+        toks = self.toks
+        n = len(toks)
+        if j + 2 >= n or toks[j + 1].kind != "ident" or toks[j + 2].text != "{":
+            return None
+        name = toks[j + 1].text
+        fields: list[_Field] = []
+        k = j + 3
+        while k < n and toks[k].text != "}":
+            while k < n and toks[k].text in _QUALIFIERS:
+                k += 1
+            if k >= n:
+                return None
+            ftype = toks[k].text
+            k += 1
+            while k < n and toks[k].kind == "ident":
+                k += 1
+                k, arr = self.skip_brackets(k)
+                fields.append(_Field(ftype, arr))
+                if k < n and toks[k].text == ",":
+                    k += 1
+            if k < n and toks[k].text == ";":
+                k += 1
+            else:
+                return None
+        self.structs[name] = fields
+        # `struct S {...};` -- declarators after the brace are left alone
+        while k < n and toks[k].text != ";":
+            k += 1
+        return k + 1
+
+    def collect_out_params(self, j: int, pending: list) -> None:
+        """Parameters qualified ``out`` (not inout) of a function header starting at '('."""
+        toks = self.toks
+        pending.clear()
+        k = j + 1
+        params: list[list[Token]] = [[]]
+        level = 0
+        while k < len(toks):
+            x = toks[k].text
+            if x == "(":
+                level += 1
+            elif x == ")":
+                if level == 0:
+                    break
+                level -= 1
+            if x == "," and level == 0:
+                params.append([])
+            else:
+                params[-1].append(toks[k])
+            k += 1
+        if k + 1 >= len(toks) or toks[k + 1].text != "{":
+            return
+        for p in params:
+            words = [t.text for t in p]
+            if "out" not in words:
+                continue
+            rest = [w for w in words if w not in _QUALIFIERS and w != "out"]
+            if len(rest) >= 2 and self.is_type(rest[0]):
+                array = None
+                if "[" in rest:
+                    a = rest.index("[")
+                    array = "".join(rest[a + 1 : rest.index("]")]) if "]" in rest else None
+                    if array is None:
+                        continue
+                pending.append((rest[1], array, rest[0]))
+
+
+def zero_init(code: str) -> tuple[str, list[Insertion]]:
+    """``code`` with zero initialisers added to every uninitialised variable we can type.
+
+    Returns the new code and the insertions made (for column mapping). Never changes the number
+    of lines."""
+    insertions = _ZeroInit(code).run()
+    if not insertions:
+        return code, []
+    out = []
+    prev = 0
+    for ins in sorted(insertions, key=lambda x: x.offset):
+        out.append(code[prev : ins.offset])
+        out.append(ins.text)
+        prev = ins.offset
+    out.append(code[prev:])
+    return "".join(out), sorted(insertions, key=lambda x: x.offset)

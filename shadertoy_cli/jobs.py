@@ -1,0 +1,175 @@
+"""A render job as the CLI describes it, resolved against a shader's defaults and run.
+
+This is the core behind ``shadertoy render``: it never imports click, and reports progress
+through a callback.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import shutil
+import subprocess
+from dataclasses import dataclass
+from typing import BinaryIO, Callable
+
+from shadertoy_cli import __version__, output
+from shadertoy_cli.chapters import find_chapter
+from shadertoy_cli.errors import UsageError
+from shadertoy_cli.frame import DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count, single_frame, timeline
+from shadertoy_cli.render import DEFAULT_TIMEOUT, iter_frames
+from shadertoy_cli.shader import Shader, load_shader
+
+DEFAULT_SIZE = (640, 360)
+DEFAULT_GIF_FPS = 30.0
+DEFAULT_DURATION = 3.0
+
+
+@dataclass(frozen=True)
+class RenderJob:
+    shader: str
+    output: str
+    size: tuple[int, int] | None = None
+    time: float | None = None
+    frame: int | None = None
+    fps: float | None = None
+    start: float | None = None
+    duration: float | None = None
+    frames: int | None = None
+    mouse: tuple[float, float, float, float] | None = None
+    date: dt.datetime | None = None
+    timeout: float = DEFAULT_TIMEOUT
+    zero_init: bool = True
+
+
+@dataclass(frozen=True)
+class ResolvedJob:
+    shader: Shader
+    spec: output.OutputSpec
+    size: tuple[int, int]
+    frames: list[FrameInputs]
+    fps: float
+
+
+def resolve(job: RenderJob) -> ResolvedJob:
+    """Fill in defaults (from the chapter, when one is named) and check the options fit."""
+    shader = load_shader(job.shader)
+    chapter = find_chapter(job.shader) if not shader.path.endswith(".glsl") else None
+    if chapter is None:
+        from pathlib import Path
+
+        p = Path(shader.path)
+        if (p / "chapter.toml").is_file():
+            chapter = find_chapter(p.name)
+    animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
+    spec = output.parse_output(job.output, animated=animated_stdout)
+    multi = spec.multi_frame or animated_stdout
+    size = job.size or (chapter.size if chapter else DEFAULT_SIZE)
+    extra = {"mouse": job.mouse or (0.0, 0.0, 0.0, 0.0), "date": job.date or DEFAULT_DATE}
+    if multi:
+        if job.time is not None or job.frame is not None:
+            raise UsageError("--time/--frame choose a still; for an animation use --start and "
+                             "--duration or --frames")
+        gif = chapter.gif if chapter else {}
+        fps = job.fps or float(gif.get("fps", DEFAULT_GIF_FPS))
+        if job.frames is not None:
+            count = job.frames
+        else:
+            count = frame_count(job.duration or float(gif.get("duration", DEFAULT_DURATION)), fps)
+        if count > 100_000:
+            raise UsageError(f"{count} frames is too many (at most 100000)")
+        frames = timeline(start=job.start or 0.0, count=count, fps=fps, **extra)
+    else:
+        if job.duration is not None or job.frames is not None or job.start is not None:
+            raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
+                             "for .gif, frame sequences and raw streams")
+        fps = job.fps or DEFAULT_FPS
+        t = job.time
+        if t is None and job.frame is None:
+            t = chapter.still_time if chapter else 0.0
+        frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
+    return ResolvedJob(shader, spec, size, frames, fps)
+
+
+def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
+               stdout: BinaryIO | None = None) -> list[str]:
+    """Render ``job``; returns the paths written (empty for stdout)."""
+    r = resolve(job)
+    spec = r.spec
+    output.check_target(spec)
+    from shadertoy_cli import checks
+
+    checks.precheck(r.shader)
+    frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
+                              zero_init=job.zero_init, timeout=job.timeout)
+    total = len(r.frames)
+    written: list[str] = []
+    if spec.kind == "gif":
+        gif = output.GifWriter(spec.target, r.fps)
+        for i, arr in enumerate(frames_iter, 1):
+            gif.add(arr)
+            if progress:
+                progress(i, total)
+        gif.close()
+        written.append(spec.target)
+    elif spec.kind == "sequence":
+        for i, arr in enumerate(frames_iter):
+            path = output.sequence_path(spec.target, i)
+            output.write_still(path, arr)
+            written.append(path)
+            if progress:
+                progress(i + 1, total)
+    elif spec.kind == "stdout":
+        assert stdout is not None
+        for i, arr in enumerate(frames_iter, 1):
+            if spec.ext == ".png":
+                stdout.write(output.png_bytes(arr))
+            else:
+                output.write_raw(stdout, arr)
+            if progress:
+                progress(i, total)
+        stdout.flush()
+    else:
+        arr = next(iter(frames_iter))
+        for _ in frames_iter:
+            pass
+        output.write_still(spec.target, arr)
+        written.append(spec.target)
+    return written
+
+
+def environment_info() -> dict[str, str]:
+    """Versions of everything a render depends on, for bug reports."""
+    from shadertoy_cli.render import gl_info
+
+    info: dict[str, str] = {"shadertoy-cli": __version__}
+    try:
+        gl = gl_info()
+        info.update({"GL vendor": gl["GL_VENDOR"], "GL renderer": gl["GL_RENDERER"],
+                     "GL version": gl["GL_VERSION"]})
+    except Exception as e:  # report, do not fail: info is what you run when things are broken
+        info["GL"] = f"unavailable: {str(e).splitlines()[0]}"
+    exe = shutil.which("glslangValidator")
+    if exe:
+        try:
+            out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=10)
+            first = out.stdout.splitlines()[0] if out.stdout else "unknown"
+            info["glslangValidator"] = first.split(":", 1)[-1].strip() + f" ({exe})"
+        except (OSError, subprocess.SubprocessError) as e:
+            info["glslangValidator"] = f"unusable: {e}"
+    else:
+        info["glslangValidator"] = "not found (apt-get install glslang-tools)"
+    try:
+        import OpenImageIO as oiio
+
+        info["OpenImageIO"] = oiio.__version__
+    except ImportError:
+        info["OpenImageIO"] = "not installed"
+    import moderngl
+    import numpy
+
+    info["moderngl"] = moderngl.__version__
+    info["numpy"] = numpy.__version__
+    import PIL
+
+    info["Pillow"] = PIL.__version__
+    return info

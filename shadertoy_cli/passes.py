@@ -1,0 +1,97 @@
+"""A shader's passes and their channel inputs, modelled as the site models them."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+
+class PassKind(enum.Enum):
+    IMAGE = "image"
+    BUFFER = "buffer"
+    COMMON = "common"
+    SOUND = "sound"
+    CUBEMAP = "cubemap"
+
+
+#: The entry point each pass kind must define, and its exact signature as the site declares it.
+ENTRY_POINTS: dict[PassKind, tuple[str, str]] = {
+    PassKind.IMAGE: ("mainImage", "void mainImage(out vec4 fragColor, in vec2 fragCoord)"),
+    PassKind.BUFFER: ("mainImage", "void mainImage(out vec4 fragColor, in vec2 fragCoord)"),
+    PassKind.SOUND: ("mainSound", "vec2 mainSound(int samp, float time)"),
+    PassKind.CUBEMAP: (
+        "mainCubemap",
+        "void mainCubemap(out vec4 fragColor, in vec2 fragCoord, in vec3 rayOri, in vec3 rayDir)",
+    ),
+}
+
+#: Pass names as the site shows them, and the file names a shader folder uses for them.
+PASS_FILES: dict[str, tuple[PassKind, str]] = {
+    "Common": (PassKind.COMMON, "common.glsl"),
+    "Buffer A": (PassKind.BUFFER, "buffer_a.glsl"),
+    "Buffer B": (PassKind.BUFFER, "buffer_b.glsl"),
+    "Buffer C": (PassKind.BUFFER, "buffer_c.glsl"),
+    "Buffer D": (PassKind.BUFFER, "buffer_d.glsl"),
+    "Cube A": (PassKind.CUBEMAP, "cube_a.glsl"),
+    "Image": (PassKind.IMAGE, "image.glsl"),
+    "Sound": (PassKind.SOUND, "sound.glsl"),
+}
+#: The site's render order each frame.
+RENDER_ORDER = ("Sound", "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A", "Image")
+
+
+class InputKind(enum.Enum):
+    TEXTURE = "texture"
+    CUBEMAP = "cubemap"
+    VOLUME = "volume"
+    BUFFER = "buffer"
+    KEYBOARD = "keyboard"
+    #: media that cannot exist offline (webcam, mic, music, video): reported, or replaced by a still
+    UNAVAILABLE = "unavailable"
+
+
+SAMPLER_TYPES = {
+    InputKind.TEXTURE: "sampler2D",
+    InputKind.BUFFER: "sampler2D",
+    InputKind.KEYBOARD: "sampler2D",
+    InputKind.UNAVAILABLE: "sampler2D",
+    InputKind.CUBEMAP: "samplerCube",
+    InputKind.VOLUME: "sampler3D",
+}
+
+
+@dataclass(frozen=True)
+class Sampler:
+    filter: str = "mipmap"  # nearest | linear | mipmap
+    wrap: str = "repeat"  # clamp | repeat
+    vflip: bool = True
+    srgb: bool = False
+
+
+@dataclass(frozen=True)
+class ChannelInput:
+    """What one iChannelN is bound to."""
+
+    kind: InputKind
+    #: a buffer's pass name ("Buffer A", "Cube A"), or a file path for textures/volumes/cubemaps
+    source: str = ""
+    sampler: Sampler = field(default_factory=Sampler)
+
+    @property
+    def sampler_type(self) -> str:
+        return SAMPLER_TYPES[self.kind]
+
+
+@dataclass(frozen=True)
+class Pass:
+    """One tab of a shader: its code, where the code came from, and four channel slots."""
+
+    name: str  # "Image", "Buffer A", "Common", ...
+    kind: PassKind
+    code: str
+    path: str = "<string>"
+    channels: tuple[ChannelInput | None, ...] = (None, None, None, None)
+
+    @property
+    def sampler_types(self) -> tuple[str, ...]:
+        return tuple(c.sampler_type if c else "sampler2D" for c in self.channels)

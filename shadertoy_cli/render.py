@@ -1,0 +1,258 @@
+"""The public rendering API: frames of a shader, drawn in a worker process that can be killed.
+
+A GL draw cannot be interrupted from inside, so a shader that loops forever would hang the
+process that issued it. All GL work therefore runs in a child process; the parent waits for
+each frame with a deadline and kills the child when it passes. The child draws frame N+1 while
+the parent encodes frame N, so readback and encoding overlap with drawing.
+
+One worker is kept alive and reused between calls (a context costs ~0.2 s to make).
+"""
+
+from __future__ import annotations
+
+import atexit
+import multiprocessing as mp
+import os
+import sys
+import time
+import traceback
+from dataclasses import dataclass
+from typing import Any, Iterable, Iterator, Sequence
+
+import numpy as np
+
+from shadertoy_cli import errors
+from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.shader import Shader
+
+#: Default limit for the GL work of one frame (and for compiling), in seconds.
+DEFAULT_TIMEOUT = 60.0
+MAX_SIZE = 16384
+
+
+@dataclass(frozen=True)
+class RenderStats:
+    context_s: float
+    compile_s: float
+    draw_s: float
+    readback_s: float
+
+
+def _check_size(size: tuple[int, int]) -> tuple[int, int]:
+    w, h = int(size[0]), int(size[1])
+    if w <= 0 or h <= 0 or w > MAX_SIZE or h > MAX_SIZE:
+        raise errors.UsageError(f"size {w}x{h} is out of range (1..{MAX_SIZE} each side)")
+    return w, h
+
+
+# --- the worker process ----------------------------------------------------------------------
+
+def _worker_main(conn: Any) -> None:
+    """Serve render jobs until the pipe closes. Owns the one GL context of the process."""
+    from shadertoy_cli.renderer import Renderer, create_context, gl_info
+
+    ctx = None
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            break
+        kind = job[0]
+        try:
+            if ctx is None:
+                t0 = time.perf_counter()
+                ctx = create_context()
+                ctx_s = time.perf_counter() - t0
+            else:
+                ctx_s = 0.0
+            if kind == "info":
+                conn.send(("info", gl_info(ctx)))
+                continue
+            _, shader, size, float_output, zero_init, frames, draw_only = job
+            t0 = time.perf_counter()
+            with Renderer(shader, size, float_output=float_output, zero_init=zero_init,
+                          ctx=ctx) as r:
+                r.finish()
+                compile_s = time.perf_counter() - t0
+                conn.send(("compiled", ctx_s, compile_s))
+                for inputs in frames:
+                    t1 = time.perf_counter()
+                    r.draw(inputs)
+                    r.finish()
+                    t2 = time.perf_counter()
+                    if draw_only:
+                        conn.send(("drawn", t2 - t1))
+                        continue
+                    arr = r.read()
+                    t3 = time.perf_counter()
+                    conn.send_bytes(arr.tobytes())
+                    conn.send(("frame", t2 - t1, t3 - t2))
+            conn.send(("done",))
+        except errors.CompileError as e:
+            conn.send(("compile_error", e.diagnostics))
+        except errors.ShadertoyError as e:
+            conn.send(("error", type(e).__name__, str(e)))
+        except Exception as e:  # a bug: report with its traceback, keep serving
+            conn.send(("error", "ShadertoyError",
+                       f"internal error in the GL worker: {e!r}\n{traceback.format_exc()}"))
+
+
+class _Worker:
+    def __init__(self) -> None:
+        # Forking a process that holds a GL context leaves the child's EGL unusable (it hangs).
+        # Without moderngl imported the parent can hold no context, so fork (fast) is safe;
+        # otherwise start a fresh interpreter.
+        safe_fork = "fork" in mp.get_all_start_methods() and "moderngl" not in sys.modules
+        method = "fork" if safe_fork else "spawn"
+        mpctx = mp.get_context(method)
+        self.conn, child = mpctx.Pipe()
+        self.proc = mpctx.Process(target=_worker_main, args=(child,), daemon=True,
+                                  name="shadertoy-gl")
+        self.proc.start()
+        child.close()
+
+    def alive(self) -> bool:
+        return self.proc.is_alive()
+
+    def kill(self) -> None:
+        try:
+            self.proc.kill()
+            self.proc.join(5)
+        except Exception:
+            pass
+        try:
+            self.conn.close()
+        except Exception:
+            pass
+
+    def wait(self, timeout: float | None, what: str) -> None:
+        if not self.conn.poll(timeout):
+            self.kill()
+            raise errors.RenderTimeout(what)
+
+    def recv(self) -> Any:
+        try:
+            return self.conn.recv()
+        except (EOFError, OSError):
+            self.kill()
+            raise errors.ShadertoyError(
+                "error: the GL worker process died (a driver crash?); run `shadertoy info`"
+            ) from None
+
+
+_shared: _Worker | None = None
+
+
+def _get_worker() -> _Worker:
+    global _shared
+    if _shared is None or not _shared.alive():
+        _shared = _Worker()
+    return _shared
+
+
+def _drop_worker() -> None:
+    global _shared
+    if _shared is not None:
+        _shared.kill()
+        _shared = None
+
+
+atexit.register(_drop_worker)
+
+
+def _raise_from(msg: tuple) -> None:
+    if msg[0] == "compile_error":
+        raise errors.CompileError(msg[1])
+    if msg[0] == "error":
+        cls = getattr(errors, msg[1], errors.ShadertoyError)
+        raise cls(msg[2])
+
+
+def _describe(shader: Shader, inputs: FrameInputs | None, timeout: float) -> str:
+    if inputs is None:
+        return (f"{shader.path}: error: compiling took longer than {timeout:g} s "
+                "(raise --timeout to allow more)")
+    return (f"{shader.path}: error: frame {inputs.frame} (iTime={inputs.time:g}) did not finish "
+            f"within {timeout:g} s; the shader may loop forever or be too slow at this size "
+            "(raise --timeout to allow more)")
+
+
+def iter_frames(
+    shader: Shader,
+    size: tuple[int, int],
+    frames: Sequence[FrameInputs],
+    *,
+    float_output: bool = False,
+    zero_init: bool = True,
+    timeout: float | None = DEFAULT_TIMEOUT,
+    stats: list | None = None,
+    draw_only: bool = False,
+) -> Iterator[np.ndarray]:
+    """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top.
+
+    uint8 RGBA as the site's canvas shows it, or float32 RGBA with ``float_output``. Each frame
+    (and the compile) must finish within ``timeout`` seconds, else the worker is killed and
+    :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
+    """
+    w, h = _check_size(size)
+    frames = list(frames)
+    worker = _get_worker()
+    worker.conn.send(("render", shader, (w, h), float_output, zero_init, frames, draw_only))
+    done = False
+    try:
+        worker.wait(timeout, _describe(shader, None, timeout or 0))
+        msg = worker.recv()
+        _raise_from(msg)
+        ctx_s, compile_s = msg[1], msg[2]
+        draw_s = read_s = 0.0
+        dtype = np.float32 if float_output else np.uint8
+        for inputs in frames:
+            worker.wait(timeout, _describe(shader, inputs, timeout or 0))
+            if draw_only:
+                msg = worker.recv()
+                _raise_from(msg)
+                draw_s += msg[1]
+                yield np.empty((0,), np.uint8)
+                continue
+            data = worker.conn.recv_bytes()
+            msg = worker.recv()
+            draw_s += msg[1]
+            read_s += msg[2]
+            yield np.frombuffer(data, dtype=dtype).reshape(h, w, 4)
+        worker.wait(timeout, _describe(shader, None, timeout or 0))
+        msg = worker.recv()
+        _raise_from(msg)
+        done = True
+        if stats is not None:
+            stats.append(RenderStats(ctx_s, compile_s, draw_s, read_s))
+    finally:
+        if not done:
+            # the consumer stopped early or something failed: the worker is mid-job, drop it
+            _drop_worker()
+
+
+def render_frame(
+    shader: Shader,
+    size: tuple[int, int],
+    inputs: FrameInputs = FrameInputs(),
+    **kwargs: Any,
+) -> np.ndarray:
+    """One frame of ``shader``: an (h, w, 4) array, row 0 = top. See :func:`iter_frames`."""
+    for arr in iter_frames(shader, size, [inputs], **kwargs):
+        out = arr.copy()
+    return out
+
+
+def render_frames(shader: Shader, size: tuple[int, int], frames: Iterable[FrameInputs],
+                  **kwargs: Any) -> list[np.ndarray]:
+    return [a.copy() for a in iter_frames(shader, size, list(frames), **kwargs)]
+
+
+def gl_info(timeout: float = 30.0) -> dict[str, str]:
+    """GL vendor, renderer and version of the context the worker makes."""
+    worker = _get_worker()
+    worker.conn.send(("info",))
+    worker.wait(timeout, "error: creating a GL context took too long")
+    msg = worker.recv()
+    _raise_from(msg)
+    return msg[1]
