@@ -50,14 +50,29 @@ def gl_info(ctx: Any) -> dict[str, str]:
     return {k: str(info.get(k, "")) for k in ("GL_VENDOR", "GL_RENDERER", "GL_VERSION")}
 
 
+def mesa_column(text: str, mesa_col: int) -> int:
+    """Mesa's column as a real 1-based column of ``text``: Mesa counts 1-based, but a run of
+    whitespace as one column (measured on Mesa 22.3)."""
+    col = 1
+    i = 0
+    while i < len(text) and col < mesa_col:
+        if text[i] in " \t":
+            while i < len(text) and text[i] in " \t":
+                i += 1
+        else:
+            i += 1
+        col += 1
+    return i + 1
+
+
 def parse_gl_log(log: str, assembled: Assembled) -> list[Diagnostic]:
     """A driver's compile log as diagnostics at the user's own file and line."""
     out: list[Diagnostic] = []
     for raw in log.splitlines():
         m = _MESA_RE.match(raw)
         if m:
-            # Mesa's columns are 0-based
-            line, col, sev, msg = int(m.group(2)), int(m.group(3)) + 1, m.group(4), m.group(5)
+            line, sev, msg = int(m.group(2)), m.group(4), m.group(5)
+            col = mesa_column(assembled.source_line(line), int(m.group(3)))
         else:
             m2 = _NV_RE.match(raw)
             if not m2:

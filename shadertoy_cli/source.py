@@ -160,6 +160,11 @@ class Assembled:
                 return seg.path, user_line, column
         return self.wrapper_path, None, None
 
+    def source_line(self, line: int) -> str:
+        """Line ``line`` (1-based) of the assembled source."""
+        lines = self.source.split("\n")
+        return lines[line - 1] if 1 <= line <= len(lines) else ""
+
     def user_source_line(self, path: str, line: int) -> str | None:
         for seg in self.segments:
             if seg.path == path:
