@@ -201,8 +201,8 @@ float mengerSDF(vec3 p) {
         s *= 3.0;
         // Distance to a cross of three infinite square bars, in cell units.
         vec3 r = abs(1.0 - 3.0 * abs(a));
-        float cross = (min(max(r.x, r.y), min(max(r.y, r.z), max(r.z, r.x))) - 1.0) / s;
-        d = max(d, cross);    // subtract the bars from what is left
+        float bars = (min(max(r.x, r.y), min(max(r.y, r.z), max(r.z, r.x))) - 1.0) / s;
+        d = max(d, bars);     // subtract the bars from what is left
     }
     return d;
 }
