@@ -196,11 +196,26 @@ def gif_delays_ms(count: int, fps: float) -> list[int]:
     return delays
 
 
+def quantize_frame(arr: np.ndarray, method: str = "fastoctree", dither: bool = True):
+    """An RGB(A) frame as a 256-colour Pillow image: a palette of its own, then (by default)
+    Floyd-Steinberg dithering against it. Pillow dithers only when handed a palette, hence the
+    two passes; without dither smooth gradients band (measured in bench/bench.py)."""
+    from PIL import Image
+
+    rgb = arr[..., :3] if arr.dtype == np.uint8 else to_rgba8(arr)[..., :3]
+    img = Image.fromarray(np.ascontiguousarray(rgb), "RGB")
+    m = {"fastoctree": Image.Quantize.FASTOCTREE, "mediancut": Image.Quantize.MEDIANCUT}[method]
+    pal = img.quantize(colors=256, method=m)
+    if not dither:
+        return pal
+    return img.quantize(palette=pal, dither=Image.Dither.FLOYDSTEINBERG)
+
+
 class GifWriter:
     """Accumulates quantised frames and writes one looping GIF atomically at ``close()``.
 
-    Frames are quantised as they arrive (Pillow's fast octree with Floyd-Steinberg dither, a
-    palette per frame) so encoding overlaps with the renderer drawing the next frame."""
+    Frames are quantised as they arrive (see :func:`quantize_frame`), so encoding overlaps with
+    the renderer drawing the next frame."""
 
     def __init__(self, path: str | os.PathLike[str], fps: float):
         self.path = str(path)
@@ -208,12 +223,7 @@ class GifWriter:
         self.frames: list = []
 
     def add(self, arr: np.ndarray) -> None:
-        from PIL import Image
-
-        rgb = arr[..., :3] if arr.dtype == np.uint8 else to_rgba8(arr)[..., :3]
-        img = Image.fromarray(np.ascontiguousarray(rgb), "RGB")
-        self.frames.append(img.quantize(colors=256, method=Image.Quantize.FASTOCTREE,
-                                        dither=Image.Dither.FLOYDSTEINBERG))
+        self.frames.append(quantize_frame(arr))
 
     def close(self) -> None:
         if not self.frames:

@@ -1,0 +1,250 @@
+"""`make bench`: speed as ratios measured in one run (the machines are shared and noisy).
+
+1. Encoding overlap: a 60-frame GIF and a 60-frame PNG sequence against the pure draw time of
+   the same frames, for a draw-heavy shader (shaders/marcher.glsl) and a trivial one
+   (shaders/plasma.glsl). The bar for the draw-heavy one is 1.5x.
+2. Start-up: the whole process of a single-frame PNG render against `python -c "import moderngl"`.
+3. Per-stage costs: context, compile, draw, readback, encode.
+4. The GIF encoder, chosen by measurement: speed, file size, and banding on a gradient.
+5. Lint (when bench/bench_lint.py is present): linting 100 shaders against glslangValidator alone.
+
+Prints a report; `--json PATH` also writes the numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+
+from shadertoy_cli import output  # noqa: E402
+from shadertoy_cli.frame import timeline  # noqa: E402
+from shadertoy_cli.render import iter_frames  # noqa: E402
+from shadertoy_cli.shader import load_shader  # noqa: E402
+
+SIZE = (640, 360)
+FRAMES = 60
+FPS = 30.0
+
+
+def pure_draw(shader, frames) -> float:
+    """Wall time of drawing the frames (render + finish, no readback), compile excluded."""
+    it = iter_frames(shader, SIZE, frames, draw_only=True)
+    first = next(it)  # the first frame includes the compile: time from here
+    t0 = time.perf_counter()
+    for _ in it:
+        pass
+    return (time.perf_counter() - t0) * len(frames) / (len(frames) - 1), first
+
+
+def gif_job(shader, frames, path) -> float:
+    t0 = time.perf_counter()
+    it = iter_frames(shader, SIZE, frames)
+    gif = output.GifWriter(path, FPS)
+    gif.add(next(it))
+    t0 = time.perf_counter()
+    for arr in it:
+        gif.add(arr)
+    gif.close()
+    return (time.perf_counter() - t0) * len(frames) / (len(frames) - 1)
+
+
+def sequence_job(shader, frames, pattern) -> float:
+    it = iter_frames(shader, SIZE, frames)
+    output.write_still(pattern % 0, next(it))
+    t0 = time.perf_counter()
+    for i, arr in enumerate(it, 1):
+        output.write_still(pattern % i, arr)
+    return (time.perf_counter() - t0) * len(frames) / (len(frames) - 1)
+
+
+def bench_overlap(tmp: Path) -> dict:
+    results = {}
+    for name in ("marcher", "plasma"):
+        shader = load_shader(ROOT / "shaders" / f"{name}.glsl")
+        frames = timeline(count=FRAMES, fps=FPS)
+        draws, gifs, seqs = [], [], []
+        for rep in range(2):  # interleaved, so drift in machine load hits all three alike
+            draws.append(pure_draw(shader, frames)[0])
+            gifs.append(gif_job(shader, frames, tmp / f"{name}.gif"))
+            seqs.append(sequence_job(shader, frames, str(tmp / f"{name}_%03d.png")))
+        draw, gif, seq = min(draws), min(gifs), min(seqs)
+        results[name] = {
+            "draw_ms_per_frame": 1000 * draw / FRAMES,
+            "gif_ratio": gif / draw,
+            "sequence_ratio": seq / draw,
+            "gif_bytes": (tmp / f"{name}.gif").stat().st_size,
+        }
+    return results
+
+
+def bench_startup() -> dict:
+    env = dict(os.environ)
+    py = sys.executable
+    shadertoy = str(Path(py).parent / "shadertoy")
+
+    def timed(cmd: list[str]) -> float:
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, env=env, capture_output=True)
+        return time.perf_counter() - t0
+
+    with tempfile.TemporaryDirectory() as d:
+        render_cmd = [shadertoy, "render", str(ROOT / "shaders" / "plasma.glsl"), "-o",
+                      f"{d}/x.png", "--size", "640x360"]
+        imp, ren = [], []
+        for _ in range(5):
+            imp.append(timed([py, "-c", "import moderngl"]))
+            ren.append(timed(render_cmd))
+    return {"import_moderngl_s": statistics.median(imp), "render_png_s": statistics.median(ren),
+            "ratio": statistics.median(ren) / statistics.median(imp)}
+
+
+def bench_stages() -> dict:
+    """Context, compile, draw, readback, encode for one 640x360 frame of the draw-heavy shader."""
+    from shadertoy_cli.render import _drop_worker
+
+    _drop_worker()  # a fresh worker, so the context cost is measured
+    shader = load_shader(ROOT / "shaders" / "marcher.glsl")
+    stats: list = []
+    arrs = [a.copy() for a in iter_frames(shader, SIZE, timeline(count=5, fps=FPS), stats=stats)]
+    s = stats[0]
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        for i in range(5):
+            output.write_still(f"{d}/{i}.png", arrs[i])
+        png = (time.perf_counter() - t0) / 5
+        gif = output.GifWriter(f"{d}/x.gif", FPS)
+        t0 = time.perf_counter()
+        for a in arrs:
+            gif.add(a)
+        quant = (time.perf_counter() - t0) / 5
+        t0 = time.perf_counter()
+        gif.close()
+        gif_write = time.perf_counter() - t0
+    return {"context_ms": 1000 * s.context_s, "compile_ms": 1000 * s.compile_s,
+            "draw_ms": 1000 * s.draw_s / 5, "readback_ms": 1000 * s.readback_s / 5,
+            "png_encode_ms": 1000 * png, "gif_quantize_ms": 1000 * quant,
+            "gif_write_ms_per_frame": 1000 * gif_write / 5}
+
+
+def _gradient() -> np.ndarray:
+    x = np.linspace(0, 1, SIZE[0], dtype=np.float32)
+    y = np.linspace(0, 1, SIZE[1], dtype=np.float32)[:, None]
+    rgb = np.stack([np.broadcast_to(x, (SIZE[1], SIZE[0])),
+                    np.broadcast_to(0.3 + 0.4 * y, (SIZE[1], SIZE[0])),
+                    np.broadcast_to(1 - x * 0.8, (SIZE[1], SIZE[0]))], -1)
+    return (rgb * 255 + 0.5).astype(np.uint8)
+
+
+def _blur(a: np.ndarray, k: int = 7) -> np.ndarray:
+    """Box blur: what the eye sees of dither noise; banding survives it, dither does not."""
+    a = a.astype(np.float64)
+    kernel = np.ones(k) / k
+    for axis in (0, 1):
+        a = np.apply_along_axis(lambda v: np.convolve(v, kernel, mode="same"), axis, a)
+    return a
+
+
+def bench_gif_encoders(tmp: Path) -> dict:
+    from PIL import Image
+
+    shader = load_shader(ROOT / "shaders" / "marcher.glsl")
+    frames = [a.copy() for a in iter_frames(shader, SIZE, timeline(count=20, fps=FPS))]
+    grad = _gradient()
+    candidates = {  # the first is what GifWriter uses
+        "pillow-fastoctree-dither": dict(method="fastoctree", dither=True),
+        "pillow-mediancut-dither": dict(method="mediancut", dither=True),
+        "pillow-fastoctree-nodither": dict(method="fastoctree", dither=False),
+    }
+    out = {}
+    inner = slice(8, -8)
+    for name, kw in candidates.items():
+        t0 = time.perf_counter()
+        ims = [output.quantize_frame(f, **kw) for f in frames]
+        path = tmp / f"{name}.gif"
+        ims[0].save(path, save_all=True, append_images=ims[1:], duration=33, loop=0)
+        dt = (time.perf_counter() - t0) / len(frames)
+        g = np.asarray(output.quantize_frame(grad, **kw).convert("RGB"))
+        band = np.abs(_blur(g) - _blur(grad))[inner, inner].mean()
+        out[name] = {"ms_per_frame": 1000 * dt, "bytes_per_frame": path.stat().st_size / len(frames),
+                     "gradient_blurred_error": band,
+                     "gradient_rmse": float(np.sqrt(((g.astype(float) - grad) ** 2).mean()))}
+    try:
+        import OpenImageIO as oiio
+
+        t0 = time.perf_counter()
+        path = str(tmp / "oiio.gif")
+        spec = oiio.ImageSpec(SIZE[0], SIZE[1], 3, oiio.UINT8)
+        spec.attribute("FramesPerSecond", oiio.TypeRational, (30, 1))
+        o = oiio.ImageOutput.create(path)
+        o.open(path, [spec] * len(frames))
+        for i, f in enumerate(frames):
+            if i:
+                o.open(path, spec, "AppendSubimage")
+            o.write_image(np.ascontiguousarray(f[..., :3]))
+        o.close()
+        dt = (time.perf_counter() - t0) / len(frames)
+        gpath = str(tmp / "oiio-grad.gif")
+        o = oiio.ImageOutput.create(gpath)
+        o.open(gpath, spec)
+        o.write_image(grad)
+        o.close()
+        g = output.read_image(gpath)[..., :3]
+        band = np.abs(_blur(g) - _blur(grad))[inner, inner].mean()
+        out["openimageio"] = {"ms_per_frame": 1000 * dt,
+                              "bytes_per_frame": Path(path).stat().st_size / len(frames),
+                              "gradient_blurred_error": band,
+                              "gradient_rmse": float(np.sqrt(((g.astype(float) - grad) ** 2).mean()))}
+    except Exception as e:  # report, the comparison still stands for the others
+        out["openimageio"] = {"error": str(e)}
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--json", type=Path)
+    ap.add_argument("--skip", action="append", default=[],
+                    help="overlap|startup|stages|gif|lint")
+    args = ap.parse_args()
+    report: dict = {"cpu_count": os.cpu_count(),
+                    "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "(default)")}
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        if "overlap" not in args.skip:
+            report["overlap"] = bench_overlap(tmp)
+        if "stages" not in args.skip:
+            report["stages"] = bench_stages()
+        if "startup" not in args.skip:
+            report["startup"] = bench_startup()
+        if "gif" not in args.skip:
+            report["gif_encoders"] = bench_gif_encoders(tmp)
+    if "lint" not in args.skip and (ROOT / "bench" / "bench_lint.py").is_file():
+        from bench_lint import bench_lint
+
+        report["lint"] = bench_lint()
+    print(json.dumps(report, indent=2, default=float))
+    ok = True
+    if "overlap" in report:
+        r = report["overlap"]["marcher"]
+        for k in ("gif_ratio", "sequence_ratio"):
+            verdict = "ok" if r[k] <= 1.5 else "OVER the 1.5x bar"
+            ok &= r[k] <= 1.5
+            print(f"draw-heavy {k}: {r[k]:.2f}x pure draw ({verdict})")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=2, default=float))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
