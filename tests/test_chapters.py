@@ -418,7 +418,15 @@ def test_12_fog_lies_low_and_has_shape():
     diff = np.abs(foggy - clear).sum(axis=2)
     top, bottom = diff[: H // 4].mean(), diff[-H // 3:].mean()
     assert bottom > 20 and bottom > 4 * top  # a ground fog, not a haze over everything
-    # Billows, not a flat veil: the fog's effect varies a lot across the lower picture.
-    assert diff[-H // 3:].std() > 10
+    # Show the fog's transmittance (1 = clear air) instead of the picture.
+    show = (("col = col * fogBank.a + fogBank.rgb;", "col = vec3(fogBank.a);"),
+            ("col = pow(col, vec3(1.0 / 2.2));", ""))
+    transmittance = render("12", 3.0, show)[..., 0] / 255
+    assert transmittance[:20].mean() > 0.85 and transmittance[-30:].mean() < 0.75
+    # Billows, not a flat veil: along each row of the lower picture (left and right of the
+    # sponge) the fog's thickness varies a lot; uniform density would vary smoothly.
+    low = transmittance[-40:]
+    sides = np.concatenate([low[:, :40], low[:, -40:]], axis=1)
+    assert sides.std(axis=1).mean() > 0.05
     # It drifts.
     assert np.abs(render("12", 1.0) - foggy).mean() > 2
