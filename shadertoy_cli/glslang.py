@@ -1,0 +1,224 @@
+"""Running ``glslangValidator`` (Debian's ``glslang-tools``) on assembled fragment sources.
+
+Compiling many sources in one process is ~15x cheaper than one process per source (glslang
+builds its built-in symbol tables once per process), so sources are handed over in batches,
+several batches running at once. glslang only links (the check that every called function has a
+body, that nothing recurses, that a pass has one output) when given ``-l``, and ``-l`` joins all of
+a command's files into one program, so a source that needs the link checks runs on its own.
+
+Messages come back raw (assembled-source line numbers); :mod:`shadertoy_cli.lint` maps them to
+the user's files.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Sequence
+
+from shadertoy_cli.errors import ShadertoyError
+
+#: The Debian/Ubuntu package that provides the binary.
+PACKAGE = "glslang-tools"
+#: Oldest glslang release whose ES 3.00 checks and message format we rely on.
+MIN_VERSION = (11, 0, 0)
+#: Environment variable naming the binary (the ``--glslang`` option wins over it).
+ENV_VAR = "SHADERTOY_GLSLANG"
+#: Seconds one glslangValidator process may take before it is killed.
+TIMEOUT = 120.0
+
+
+class ValidatorUnavailable(ShadertoyError):
+    """glslangValidator is missing, unusable or too old."""
+
+
+@dataclass(frozen=True)
+class Message:
+    """One message of glslang about one source, in the assembled source's numbering."""
+
+    severity: str  # "error" | "warning"
+    line: int | None  # None for link-stage messages
+    token: str  # the token glslang quotes ('' when none)
+    text: str
+    link: bool = False
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One source to compile: ``link`` asks for glslang's link-stage checks too."""
+
+    source: str
+    link: bool = False
+
+
+@dataclass(frozen=True)
+class Validator:
+    path: str
+    version: tuple[int, int, int]
+
+    def run(self, units: Sequence[Unit], jobs: int = 1) -> list[list[Message]]:
+        """The messages of every unit, in order. Units without ``link`` share processes."""
+        results: list[list[Message] | None] = [None] * len(units)
+        with tempfile.TemporaryDirectory(prefix="shadertoy-lint-") as tmp:
+            names = []
+            for i, u in enumerate(units):
+                name = f"u{i:05d}.frag"
+                with open(os.path.join(tmp, name), "w", encoding="utf-8") as f:
+                    f.write(u.source)
+                names.append(name)
+            batched = [i for i, u in enumerate(units) if not u.link]
+            tasks: list[tuple[list[int], bool]] = [([i], True) for i, u in enumerate(units)
+                                                   if u.link]
+            jobs = max(1, jobs)
+            if batched:
+                # balance the batches by source size
+                groups: list[list[int]] = [[] for _ in range(min(jobs, len(batched)))]
+                sizes = [0] * len(groups)
+                for i in sorted(batched, key=lambda k: -len(units[k].source)):
+                    g = sizes.index(min(sizes))
+                    groups[g].append(i)
+                    sizes[g] += len(units[i].source) + 2000
+                tasks = [(sorted(g), False) for g in groups] + tasks
+
+            def work(task: tuple[list[int], bool]) -> None:
+                idx, link = task
+                out = self._invoke([names[i] for i in idx], link, tmp)
+                for i in idx:
+                    if names[i] in out:
+                        results[i] = out[names[i]]
+                if len(idx) > 1 and any(results[i] is None for i in idx):
+                    # the batch died part-way (a crash): redo what is missing one by one
+                    for i in idx:
+                        if results[i] is None:
+                            results[i] = self._invoke([names[i]], link, tmp).get(names[i])
+
+            if len(tasks) == 1 or jobs == 1:
+                for t in tasks:
+                    work(t)
+            else:
+                with ThreadPoolExecutor(max_workers=jobs) as pool:
+                    list(pool.map(work, tasks))
+        final: list[list[Message]] = []
+        for r in results:
+            if r is None:
+                r = [Message("error", None, "", "glslangValidator crashed on this pass; "
+                             "it could not be checked", link=True)]
+            final.append(r)
+        return final
+
+    def _invoke(self, names: list[str], link: bool, cwd: str) -> dict[str, list[Message]]:
+        cmd = [self.path] + (["-l"] if link else []) + names
+        try:
+            proc = subprocess.run(cmd, cwd=cwd, capture_output=True, timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            return {n: [Message("error", None, "", f"glslangValidator did not finish within "
+                                f"{TIMEOUT:g} s", link=True)] for n in names}
+        except OSError as e:
+            raise ValidatorUnavailable(f"error: cannot run {self.path}: {e.strerror or e}"
+                                       ) from None
+        text = proc.stdout.decode("utf-8", "replace") + proc.stderr.decode("utf-8", "replace")
+        out = parse_output(text, names)
+        if proc.returncode < 0:
+            # killed by a signal: the last file reported is the one it died on, and those
+            # after it were never compiled
+            done = [n for n in names if n in out]
+            if done:
+                out.pop(done[-1])
+            return out
+        # glslang names a file only when it has something to say, or when given several
+        return {n: out.get(n, []) for n in names}
+
+
+_MSG_RE = re.compile(r"^(ERROR|WARNING): (?:[^:\s]+|\d+):(\d+): '(.*?)' : (.*)$")
+_LINK_RE = re.compile(r"^(ERROR|WARNING): Linking fragment stage: (.*)$")
+_SKIP_RE = re.compile(r"^(ERROR|WARNING): \d+ compilation errors?\.|^(ERROR|WARNING): "
+                      r"\S+:\d+: '' : compilation terminated")
+
+
+def parse_output(text: str, names: Sequence[str]) -> dict[str, list[Message]]:
+    """glslang's stdout split per file: each file's part starts with a line naming the file."""
+    wanted = set(names)
+    out: dict[str, list[Message]] = {}
+    current: list[Message] | None = None
+    last: Message | None = None
+    for raw in text.splitlines():
+        line = raw.rstrip()
+        if line in wanted:
+            current = out.setdefault(line, [])
+            last = None
+            continue
+        if current is None or not line:
+            continue
+        if _SKIP_RE.match(line) or line.endswith("'' : compilation terminated"):
+            last = None
+            continue
+        m = _MSG_RE.match(line)
+        if m:
+            last = Message("error" if m.group(1) == "ERROR" else "warning", int(m.group(2)),
+                           m.group(3), m.group(4).strip())
+            current.append(last)
+            continue
+        m = _LINK_RE.match(line)
+        if m:
+            last = Message("error" if m.group(1) == "ERROR" else "warning", None, "",
+                           m.group(2).strip(), link=True)
+            current.append(last)
+            continue
+        if raw.startswith((" ", "\t")) and last is not None and last.link:
+            # a link message's detail lines ("    f(f1; calling g(f1;")
+            current[-1] = last = Message(last.severity, None, "",
+                                         (last.text + " " + line.strip()).strip(), link=True)
+            continue
+        m2 = re.match(r"^(ERROR|WARNING): (.*)$", line)
+        if m2:
+            last = Message("error" if m2.group(1) == "ERROR" else "warning", None, "",
+                           m2.group(2).strip(), link=True)
+            current.append(last)
+    return out
+
+
+def _parse_version(text: str) -> tuple[int, int, int] | None:
+    m = re.search(r"Glslang Version:\s*(?:\d+:)?(\d+)\.(\d+)\.(\d+)", text)
+    return (int(m.group(1)), int(m.group(2)), int(m.group(3))) if m else None
+
+
+@lru_cache(maxsize=8)
+def _probe(path: str) -> Validator:
+    try:
+        proc = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError) as e:
+        raise ValidatorUnavailable(
+            f"error: cannot run glslangValidator at {path} ({e}); install it with "
+            f"`apt-get install {PACKAGE}`") from None
+    version = _parse_version(proc.stdout)
+    if version is None:
+        raise ValidatorUnavailable(
+            f"error: {path} does not look like glslangValidator (no version in its --version "
+            f"output); install it with `apt-get install {PACKAGE}`")
+    if version < MIN_VERSION:
+        have = ".".join(map(str, version))
+        need = ".".join(map(str, MIN_VERSION))
+        raise ValidatorUnavailable(
+            f"error: glslangValidator {have} at {path} is too old (need {need} or newer); "
+            f"update the {PACKAGE} package")
+    return Validator(path, version)
+
+
+def find_validator(explicit: str | None = None) -> Validator:
+    """The validator named by ``explicit``, else ``$SHADERTOY_GLSLANG``, else found on PATH."""
+    name = explicit or os.environ.get(ENV_VAR) or "glslangValidator"
+    path = shutil.which(name)
+    if path is None:
+        where = (f"{name!r} (from --glslang)" if explicit else
+                 f"{name!r} (from ${ENV_VAR})" if os.environ.get(ENV_VAR) else
+                 "glslangValidator on PATH")
+        raise ValidatorUnavailable(
+            f"error: cannot find {where}; install it with `apt-get install {PACKAGE}` "
+            f"(Debian/Ubuntu), or name the binary with --glslang or ${ENV_VAR}")
+    return _probe(os.path.abspath(path))

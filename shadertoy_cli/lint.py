@@ -1,0 +1,444 @@
+"""``shadertoy lint``: compile every pass as shadertoy.com does, and report at the user's lines.
+
+Each pass is assembled by :func:`shadertoy_cli.source.assemble` (the renderer's own code: the
+site's prefix, the pass header with the channel sampler types of ``Pass.channels``, Common pasted
+in) without the renderer's zero initialisers, since the site compiles the user's code unchanged.
+Common is also compiled on its own under its own header, as the site does. glslang's messages
+are mapped back through the assembled source's line map; the site checks of
+:mod:`shadertoy_cli.checks` run beside them, and where both report a line, the check's message
+(which says what to do) is kept and the compiler's dropped.
+
+Nothing here prints or imports click: :func:`lint_paths` returns a :class:`LintResult`, and
+:func:`format_report` turns it into one of the output formats.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from shadertoy_cli import __version__, checks, glslang
+from shadertoy_cli.errors import Diagnostic, ShadertoyError
+from shadertoy_cli.passes import ENTRY_POINTS, PASS_FILES, Pass, PassKind
+from shadertoy_cli.shader import Shader, load_folder, load_shader, read_source
+from shadertoy_cli.source import Assembled, assemble
+
+FORMATS = ("gcc", "json", "sarif", "github")
+#: Directory names never searched when recursing.
+_SKIP_DIRS = {"node_modules", "__pycache__", "venv", "build", "dist"}
+_PASS_FILE_NAMES = {filename: name for name, (_, filename) in PASS_FILES.items()}
+
+
+@dataclass
+class LintResult:
+    diagnostics: list[Diagnostic] = field(default_factory=list)
+    shaders: int = 0  # shaders linted
+
+    @property
+    def errors(self) -> int:
+        return sum(d.severity == "error" for d in self.diagnostics)
+
+    @property
+    def warnings(self) -> int:
+        return sum(d.severity == "warning" for d in self.diagnostics)
+
+    def exit_code(self, strict: bool = False) -> int:
+        return 1 if self.errors or (strict and self.warnings) else 0
+
+    def summary(self) -> str:
+        def n(k: int, word: str) -> str:
+            return f"{k} {word}{'' if k == 1 else 's'}"
+
+        return (f"{n(self.shaders, 'shader')} checked: {n(self.errors, 'error')}, "
+                f"{n(self.warnings, 'warning')}")
+
+
+# --- finding the shaders --------------------------------------------------------------------
+
+def _error_diag(err: ShadertoyError) -> Diagnostic:
+    """An input error ("path[:line:col]: error: message") as a diagnostic."""
+    text = str(err)
+    m = re.match(r"^(?P<p>.+?)(?::(?P<l>\d+))?(?::(?P<c>\d+))?: error: (?P<m>.*)$", text, re.S)
+    if m is None:
+        return Diagnostic("<input>", None, None, "error", text)
+    return Diagnostic(m["p"], int(m["l"]) if m["l"] else None, int(m["c"]) if m["c"] else None,
+                      "error", m["m"])
+
+
+def _is_shader_folder(d: Path) -> bool:
+    return any((d / f).is_file() for f in _PASS_FILE_NAMES)
+
+
+def _walk(root: Path) -> Iterable[Path]:
+    """Shader folders and loose ``.glsl`` files under ``root``, sorted, hidden dirs skipped."""
+    if _is_shader_folder(root):
+        yield root
+        return
+    try:
+        entries = sorted(root.iterdir())
+    except OSError:
+        return
+    for e in entries:
+        if e.name.startswith(".") or e.name in _SKIP_DIRS:
+            continue
+        if e.is_dir():
+            yield from _walk(e)
+        elif e.suffix == ".glsl" and e.is_file():
+            yield e
+
+
+def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
+    """The shaders named by files, folders (searched recursively) and chapter names, each once;
+    a diagnostic in place of each that cannot be loaded."""
+    out: list[Shader | Diagnostic] = []
+    seen: set[str] = set()
+
+    def add(key: Path, load: object) -> None:
+        k = os.path.realpath(key)
+        if k in seen:
+            return
+        seen.add(k)
+        try:
+            out.append(load())  # type: ignore[operator]
+        except ShadertoyError as e:
+            out.append(_error_diag(e))
+
+    for spec in specs:
+        p = Path(spec)
+        if p.is_dir():
+            found = list(_walk(p))
+            if not found:
+                out.append(Diagnostic(spec, None, None, "error", "no shaders here (looked for "
+                                      ".glsl files and shader folders, recursively)"))
+            for f in found:
+                if f.is_dir():
+                    add(f, lambda f=f: load_folder(f))
+                else:
+                    add(f, lambda f=f: Shader.from_code(read_source(f), str(f)))
+        elif p.is_file() and p.name in _PASS_FILE_NAMES:
+            # one tab of a multi-pass shader (a pre-commit hook passes single files): lint the
+            # whole shader, since Common's code is compiled into every other pass
+            add(p.parent, lambda p=p: load_folder(p.parent))
+        elif p.exists() and not p.is_file():
+            out.append(Diagnostic(spec, None, None, "error", "not a regular file or folder"))
+        else:
+            add(p, lambda spec=spec: load_shader(spec))
+    return out
+
+
+# --- compiling ------------------------------------------------------------------------------
+
+@dataclass
+class _Unit:
+    shader_index: int
+    pass_: Pass
+    assembled: Assembled
+    analyses: list[checks.Analysis]  # the user code in it: [Common,] this pass
+
+
+def _has_cycle(graph: dict[str, set[str]]) -> bool:
+    state: dict[str, int] = {}
+
+    def visit(n: str) -> bool:
+        state[n] = 1
+        for m in graph.get(n, ()):
+            s = state.get(m, 0)
+            if s == 1 or (s == 0 and visit(m)):
+                return True
+        state[n] = 2
+        return False
+
+    return any(state.get(n, 0) == 0 and visit(n) for n in graph)
+
+
+def needs_link(analyses: Sequence[checks.Analysis]) -> bool:
+    """Whether glslang's link stage could find something in this code: a prototype (a called
+    function may have no body), a call graph with a cycle by name (recursion, or overloads
+    calling each other), or a file-scope output. Otherwise linking cannot fail."""
+    graph: dict[str, set[str]] = {}
+    for a in analyses:
+        if a.prototypes or a.global_outputs:
+            return True
+        for n in a.functions:
+            graph.setdefault(n, set())
+    for a in analyses:
+        for name, spans in a.functions.items():
+            for s, e in spans:
+                for m in checks._CALL_RE.finditer(a.statements, s, e):
+                    if m.group(1) in graph:
+                        graph[name].add(m.group(1))
+    return _has_cycle(graph)
+
+
+def _units(index: int, shader: Shader) -> list[_Unit]:
+    analyses = {name: checks.Analysis(p) for name, p in shader.passes.items()}
+    common = shader.common
+    out = []
+    for name, p in shader.passes.items():
+        code = [analyses[name]]
+        if p.kind is not PassKind.COMMON and common is not None:
+            code = [analyses["Common"], analyses[name]]
+        out.append(_Unit(index, p, assemble(p, common, zero_init=False), code))
+    return out
+
+
+_TOKEN_NAMES = {
+    "SEMICOLON": "';'", "COMMA": "','", "COLON": "':'", "DOT": "'.'", "EQUAL": "'='",
+    "LEFT_PAREN": "'('", "RIGHT_PAREN": "')'", "LEFT_BRACE": "'{'", "RIGHT_BRACE": "'}'",
+    "LEFT_BRACKET": "'['", "RIGHT_BRACKET": "']'", "PLUS": "'+'", "DASH": "'-'", "STAR": "'*'",
+    "SLASH": "'/'", "IDENTIFIER": "identifier", "TYPE_NAME": "type name",
+    "FLOATCONSTANT": "number", "INTCONSTANT": "number", "UINTCONSTANT": "number",
+    "BOOLCONSTANT": "boolean", "QUESTION": "'?'", "BANG": "'!'", "PERCENT": "'%'",
+    "LEFT_ANGLE": "'<'", "RIGHT_ANGLE": "'>'", "VERTICAL_BAR": "'|'", "AMPERSAND": "'&'",
+    "CARET": "'^'", "TILDE": "'~'", "INC_OP": "'++'", "DEC_OP": "'--'",
+}
+_CHARS = {"';'": ";", "','": ",", "':'": ":", "'.'": ".", "'='": "=", "'('": "(", "')'": ")",
+          "'{'": "{", "'}'": "}", "'['": "[", "']'": "]"}
+
+
+def _readable(text: str) -> tuple[str, str | None]:
+    """glslang's message made readable, and the token to look for in the line (for a column)."""
+    text = re.sub(r"\s+", " ", text).strip()
+    if text.count("'") % 2 == 0:
+        # glslang writes types with a leading space and its storage class: ' temp highp float'
+        parts = text.split("'")
+        for i in range(1, len(parts), 2):
+            parts[i] = re.sub(r"^(?:temp |global )", "", parts[i].strip())
+        text = "'".join(parts)
+    if not text.startswith("syntax error"):
+        return text, None
+
+    def name(m: re.Match[str]) -> str:
+        w = m.group()
+        return _TOKEN_NAMES.get(w, f"'{w.lower()}'")
+
+    text = re.sub(r"\b[A-Z][A-Z0-9_]{1,}\b", name, text)
+    m = re.search(r"unexpected ('[^']+'|identifier|type name|number|boolean)", text)
+    tok = None
+    if m:
+        tok = _CHARS.get(m.group(1), m.group(1).strip("'"))
+    return text, tok
+
+
+def _column(line: str | None, token: str | None) -> int | None:
+    if not line or not token:
+        return None
+    if token in ("identifier", "type name"):
+        m = re.search(r"[A-Za-z_]", line)
+        return m.start() + 1 if m else None
+    if re.fullmatch(r"\w+", token):
+        m = re.search(rf"\b{re.escape(token)}\b", line)
+        return m.start() + 1 if m else None
+    i = line.find(token)
+    return i + 1 if i >= 0 else None
+
+
+def _link_place(unit: _Unit, text: str) -> tuple[str, int | None, int | None, str | None]:
+    """Where in the user's code a link-stage message belongs: the function it names."""
+    m = re.search(r"\b([A-Za-z_]\w*)\(", text)
+    if m is None:
+        if "fragment shader output" in text:
+            for a in unit.analyses:
+                if a.global_outputs:
+                    line, col = a.position(a.global_outputs[0])
+                    return a.pass_.path, line, col, a.line_text(line)
+        return unit.pass_.path, None, None, None
+    name = m.group(1)
+    want_def = "Recursion" in text
+    for a in unit.analyses:
+        if want_def and name in a.functions:
+            off = a.top_flat.rfind(name, 0, a.functions[name][0][0])
+        else:
+            pm = next((p for p in a.prototypes if p.group(1) == name), None)
+            if pm is None:
+                continue
+            off = pm.start(1)
+        line, col = a.position(off)
+        return a.pass_.path, line, col, a.line_text(line)
+    return unit.pass_.path, None, None, None
+
+
+def _link_message(text: str) -> str:
+    m = re.match(r"No function definition \(body\) found: ([A-Za-z_]\w*)\(", text)
+    if m:
+        return f"`{m.group(1)}` is declared and called but never defined (it has no body)"
+    m = re.match(r"Recursion detected: ([A-Za-z_]\w*)\(\S* calling ([A-Za-z_]\w*)\(", text)
+    if m:
+        return (f"recursion is not allowed in GLSL ES: `{m.group(1)}` calls `{m.group(2)}`, "
+                "which leads back to it")
+    return re.sub(r"\s+", " ", text)
+
+
+def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagnostic]:
+    out = []
+    compile_failed = any(m.severity == "error" and not m.link for m in messages)
+    for msg in messages:
+        if msg.link:
+            if compile_failed:
+                continue  # glslang links even after a failed compile; that says nothing new
+            path, line, col, src = _link_place(unit, msg.text)
+            out.append(Diagnostic(path, line, col, msg.severity, _link_message(msg.text),
+                                  None, src))
+            continue
+        text, tok = _readable(msg.text)
+        if msg.token:
+            text = f"'{msg.token}': {text}"
+        path, line, _ = unit.assembled.locate(msg.line or 0)
+        if line is None:
+            out.append(Diagnostic(unit.pass_.path, None, None, msg.severity,
+                                  f"in the site's code around the {unit.pass_.name} pass: {text}"))
+            continue
+        src = unit.assembled.user_source_line(path, line)
+        out.append(Diagnostic(path, line, _column(src, tok or msg.token or None), msg.severity,
+                              text, None, src))
+    return out
+
+
+def _merge(site: list[Diagnostic], compiled: list[Diagnostic]) -> list[Diagnostic]:
+    """Site checks first; a compiler message on a line a check already explains is dropped,
+    and so are line-less ones of a file with a check error (e.g. the wrapper's call of a
+    mis-declared mainImage). Repeats (Common's errors in every pass) are dropped."""
+    lines = {(d.path, d.line) for d in site}
+    failed = {d.path for d in site if d.severity == "error"}
+    out: list[Diagnostic] = []
+    seen: set[tuple] = set()
+    for d in site + compiled:
+        if d.code is None and ((d.path, d.line) in lines or (d.line is None and d.path in failed)):
+            continue
+        key = (d.path, d.line, d.column, d.severity, d.message)
+        if key in seen:
+            continue
+        seen.add(key)
+        out.append(d)
+    return out
+
+
+def _display_path(path: str, cwd: str) -> str:
+    if os.path.isabs(path):
+        try:
+            rel = os.path.relpath(path, cwd)
+        except ValueError:
+            return path
+        if not rel.startswith(".."):
+            return rel
+    return path
+
+
+def _sorted(shader: Shader, diags: list[Diagnostic]) -> list[Diagnostic]:
+    order = {p.path: i for i, p in enumerate(shader.passes.values())}
+    return sorted(diags, key=lambda d: (order.get(d.path, -1), d.line or 0, d.column or 0))
+
+
+def lint_shaders(shaders: Sequence[Shader], *, jobs: int | None = None,
+                 validator: glslang.Validator | None = None,
+                 manifest: bool | None = None) -> list[list[Diagnostic]]:
+    """Diagnostics of each shader: site checks and glslang's verdict, merged."""
+    validator = validator or glslang.find_validator()
+    units: list[_Unit] = []
+    site: list[list[Diagnostic]] = []
+    for i, sh in enumerate(shaders):
+        us = _units(i, sh)
+        units += us
+        analyses = {u.pass_.name: u.analyses[-1] for u in us}
+        diags = [d for name, p in sh.passes.items()
+                 for d in checks.site_checks(p, sh, analysis=analyses[name])]
+        site.append(diags + checks.channel_checks(sh, manifest))
+    gl_units = [glslang.Unit(u.assembled.source, needs_link(u.analyses)) for u in units]
+    messages = validator.run(gl_units, jobs or os.cpu_count() or 1)
+    compiled: list[list[Diagnostic]] = [[] for _ in shaders]
+    for u, msgs in zip(units, messages):
+        compiled[u.shader_index] += _compiler_diags(u, msgs)
+    return [_sorted(sh, _merge(s, c)) for sh, s, c in zip(shaders, site, compiled)]
+
+
+def lint_paths(specs: Sequence[str], *, jobs: int | None = None,
+               glslang_path: str | None = None) -> LintResult:
+    """Lint every shader named by ``specs`` (files, folders, chapter names)."""
+    validator = glslang.find_validator(glslang_path)
+    targets = collect(specs)
+    shaders = [t for t in targets if isinstance(t, Shader)]
+    per_shader = iter(lint_shaders(shaders, jobs=jobs, validator=validator))
+    cwd = os.getcwd()
+    result = LintResult(shaders=len(shaders))
+    for t in targets:
+        diags = next(per_shader) if isinstance(t, Shader) else [t]
+        for d in diags:
+            p = _display_path(d.path, cwd)
+            result.diagnostics.append(d if p == d.path else Diagnostic(
+                p, d.line, d.column, d.severity, d.message, d.code, d.source_line))
+    return result
+
+
+# --- output formats -------------------------------------------------------------------------
+
+def _json_obj(d: Diagnostic) -> dict:
+    return {k: v for k, v in asdict(d).items()}
+
+
+def _github_escape(text: str, prop: bool = False) -> str:
+    text = text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+    if prop:
+        text = text.replace(":", "%3A").replace(",", "%2C")
+    return text
+
+
+def _sarif(result: LintResult) -> dict:
+    rules = [{"id": code, "shortDescription": {"text": text},
+              "defaultConfiguration": {"level": "warning" if code == "ST009" else "error"}}
+             for code, text in checks.RULES.items()]
+    rules.append({"id": "glslang", "shortDescription": {"text": "GLSL ES 3.00 compile error "
+                  "(glslangValidator, as the site's WebGL2 compiler reports it)"}})
+    index = {r["id"]: i for i, r in enumerate(rules)}
+    results = []
+    for d in result.diagnostics:
+        rule = d.code or "glslang"
+        loc: dict = {"artifactLocation": {"uri": Path(d.path).as_posix()}}
+        if d.line is not None:
+            region: dict = {"startLine": d.line}
+            if d.column is not None:
+                region["startColumn"] = d.column
+            loc["region"] = region
+        results.append({
+            "ruleId": rule, "ruleIndex": index.get(rule, len(rules) - 1),
+            "level": d.severity if d.severity in ("error", "warning") else "note",
+            "message": {"text": d.message},
+            "locations": [{"physicalLocation": loc}],
+        })
+    return {
+        "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
+        "version": "2.1.0",
+        "runs": [{
+            "tool": {"driver": {"name": "shadertoy-lint", "version": __version__,
+                                "informationUri": "https://www.shadertoy.com/howto",
+                                "rules": rules}},
+            "results": results,
+        }],
+    }
+
+
+def format_report(result: LintResult, fmt: str = "gcc") -> str:
+    """The diagnostics in one of :data:`FORMATS` (text ending in a newline, or empty)."""
+    diags = result.diagnostics
+    if fmt == "gcc":
+        return "".join(d.format() + "\n" for d in diags)
+    if fmt == "json":
+        return json.dumps([_json_obj(d) for d in diags], indent=2) + "\n"
+    if fmt == "sarif":
+        return json.dumps(_sarif(result), indent=2) + "\n"
+    if fmt == "github":
+        lines = []
+        for d in diags:
+            kind = {"error": "error", "warning": "warning"}.get(d.severity, "notice")
+            props = [f"file={_github_escape(d.path, True)}"]
+            if d.line is not None:
+                props.append(f"line={d.line}")
+                if d.column is not None:
+                    props.append(f"col={d.column}")
+            props.append(f"title={_github_escape(d.code or 'glslang', True)}")
+            lines.append(f"::{kind} {','.join(props)}::{_github_escape(d.message)}\n")
+        return "".join(lines)
+    raise ValueError(f"unknown format {fmt!r}")
