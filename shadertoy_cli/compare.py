@@ -21,22 +21,25 @@ import numpy as np
 class Tolerance:
     """How far a render may stray from its reference and still pass. ``None`` turns a check off.
 
-    The defaults were chosen by measurement (see docs/golden.md): renders on llvmpipe at any
-    thread count are identical, and each of the small changes measured there exceeds at least
-    one limit by a wide margin.
+    The defaults were chosen by measurement on the chapters at 320x180 (docs/golden.md):
+    llvmpipe renders them identically at any thread count; stand-ins for another build's
+    rounding (1/255 noise, a 1/1000 pixel shift) stay at least 1.7x inside every limit; and
+    each small real change (light turned 5 degrees, sphere 5% larger, red channel -10%, one
+    frame later) goes at least 1.7x past one of them.
     """
 
     #: largest difference of one channel of one pixel, 0-255 (off by default: one flipped edge
     #: pixel says little)
     max_abs: float | None = None
     #: root mean square difference over all RGB values, 0-255
-    rmse: float | None = 0.5
+    rmse: float | None = 1.5
     #: a pixel "differs" when one of its channels differs by more than this, 0-255
-    threshold: float = 8.0
+    threshold: float = 2.0
     #: the fraction of pixels allowed to differ (by more than ``threshold``)
-    max_fraction: float | None = 0.0005
-    #: mean NVIDIA FLIP error (0 = identical, 1 = as different as can be)
-    flip_mean: float | None = 0.002
+    max_fraction: float | None = 0.005
+    #: mean NVIDIA FLIP error (0 = identical, 1 = as different as can be); loose, because
+    #: FLIP scores invisible 1/255 noise at 0.01 or more
+    flip_mean: float | None = 0.03
 
     @classmethod
     def exact(cls) -> "Tolerance":
@@ -165,7 +168,7 @@ def flip_error(expected: np.ndarray, actual: np.ndarray) -> tuple[np.ndarray, fl
     return np.asarray(emap, dtype=np.float32).reshape(ref.shape[:2]), float(mean)
 
 
-def measure(expected: np.ndarray, actual: np.ndarray, threshold: float = 8.0,
+def measure(expected: np.ndarray, actual: np.ndarray, threshold: float = 2.0,
             with_flip: bool = True) -> tuple[Metrics, np.ndarray | None]:
     """The metrics of two same-sized frames, and FLIP's error map (None when identical)."""
     e, a = rgb(expected), rgb(actual)
@@ -210,7 +213,7 @@ def _ramp(v: np.ndarray) -> np.ndarray:
     return _RAMP[i] * (1 - t) + _RAMP[i + 1] * t
 
 
-def heatmap(expected: np.ndarray, actual: np.ndarray, threshold: float = 8.0) -> np.ndarray:
+def heatmap(expected: np.ndarray, actual: np.ndarray, threshold: float = 2.0) -> np.ndarray:
     """An RGB picture of where two frames differ, over a dim grey copy of the reference.
 
     Pixels that differ by at most ``threshold`` are blue; beyond it they run red -> yellow ->
@@ -245,7 +248,7 @@ def _font(size: int) -> Any:
 
 
 def triptych(expected: np.ndarray, actual: np.ndarray, title: str, captions: tuple[str, str, str],
-             threshold: float = 8.0) -> np.ndarray:
+             threshold: float = 2.0) -> np.ndarray:
     """Expected | actual | difference side by side, magnified, with a title and a caption each.
 
     Frames of different sizes are shown at their own sizes (the difference panel then only
@@ -258,7 +261,7 @@ def triptych(expected: np.ndarray, actual: np.ndarray, title: str, captions: tup
               np.full_like(e, 24)]
     imgs = [Image.fromarray(p).resize((p.shape[1] * scale, p.shape[0] * scale),
                                       Image.Resampling.NEAREST) for p in panels]
-    pad, title_h, cap_h = 8, 26, 22
+    pad, title_h, cap_h = 8, 26, 40
     pw = max(i.width for i in imgs)
     ph = max(i.height for i in imgs)
     W = pad + 3 * (pw + pad)
@@ -271,8 +274,16 @@ def triptych(expected: np.ndarray, actual: np.ndarray, title: str, captions: tup
         x = pad + k * (pw + pad)
         canvas.paste(img, (x, title_h))
         draw.text((x, title_h + ph + 4), cap, fill=(210, 210, 210), font=small)
+    x = pad + 2 * (pw + pad)
+    legend_y = title_h + ph + 22
+    draw.rectangle((x, legend_y + 3, x + 10, legend_y + 12), fill=tuple(int(v) for v in _SMALL))
+    draw.text((x + 14, legend_y), f"<= {threshold:g}/255", fill=(170, 170, 170), font=small)
+    bar_x = x + 14 + int(draw.textlength(f"<= {threshold:g}/255", font=small)) + 12
+    for i in range(60):
+        col = tuple(int(v) for v in _ramp(np.array([i / 59 * 0.999]))[0])
+        draw.line((bar_x + i, legend_y + 3, bar_x + i, legend_y + 12), fill=col)
+    draw.text((bar_x + 64, legend_y), "more", fill=(170, 170, 170), font=small)
     if e.shape != a.shape:
-        x = pad + 2 * (pw + pad)
         draw.text((x + 10, title_h + 10), "sizes differ:\nno difference image",
                   fill=(240, 120, 90), font=small)
     return np.asarray(canvas)
