@@ -229,7 +229,7 @@ def heatmap(expected: np.ndarray, actual: np.ndarray, threshold: float = 2.0) ->
         out[small] = _SMALL
         if big.any():
             span = max(255.0 - threshold, 1.0)
-            out[big] = _ramp(np.sqrt((d[big] - threshold) / span) * 0.999)
+            out[big] = _ramp(np.sqrt((d[big] - threshold) / span))
     return np.clip(out + 0.5, 0, 255).astype(np.uint8)
 
 
@@ -280,7 +280,7 @@ def triptych(expected: np.ndarray, actual: np.ndarray, title: str, captions: tup
     draw.text((x + 14, legend_y), f"<= {threshold:g}/255", fill=(170, 170, 170), font=small)
     bar_x = x + 14 + int(draw.textlength(f"<= {threshold:g}/255", font=small)) + 12
     for i in range(60):
-        col = tuple(int(v) for v in _ramp(np.array([i / 59 * 0.999]))[0])
+        col = tuple(int(v) for v in _ramp(np.array([i / 59]))[0])
         draw.line((bar_x + i, legend_y + 3, bar_x + i, legend_y + 12), fill=col)
     draw.text((bar_x + 64, legend_y), "more", fill=(170, 170, 170), font=small)
     if e.shape != a.shape:

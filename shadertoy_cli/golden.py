@@ -444,7 +444,19 @@ def write_reference(case: Case, frame: FrameSpec, arr: np.ndarray, gl: dict[str,
         text = re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + re.sub(r",\s+", ", ",
                       m.group(1)) + "]", text)  # short lists on one line
         Path(tmp).write_text(text + "\n", encoding="utf-8")
+    _share(ref, sidecar_path(ref))
     return ref
+
+
+def _share(*paths: Path) -> None:
+    """Give files the permissions a new file normally gets (the temp files were 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    for p in paths:
+        try:
+            os.chmod(p, 0o666 & ~mask)
+        except OSError:
+            pass
 
 
 # --- rendering -------------------------------------------------------------------------------
@@ -583,7 +595,7 @@ def check_frame(case: Case, frame: FrameSpec, actual: np.ndarray, results: Path 
     return res
 
 
-def _renderer_notes(cases: Sequence[Case], gl: dict[str, str]) -> list[str]:
+def renderer_notes(cases: Sequence[Case], gl: dict[str, str]) -> list[str]:
     notes: list[str] = []
     now = renderer_name(gl)
     for case in cases:
@@ -610,7 +622,7 @@ def check(cases: Sequence[Case], results: Path | None = Path(DEFAULT_RESULTS), *
         if d is not None:
             check_writable_dir(d)
     gl = current_renderer()
-    report = CheckReport([], _renderer_notes(cases, gl))
+    report = CheckReport([], renderer_notes(cases, gl))
     for case in cases:
         try:
             frames = render_case(case, timeout)
