@@ -22,6 +22,7 @@ ST010  error     an identifier with ``__`` or a ``webgl_`` prefix (ANGLE rejects
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import re
 from functools import cached_property
 from pathlib import Path
@@ -57,8 +58,17 @@ _NON_ASCII_RE = re.compile(r"[^\x00-\x7f]")
 _ES1_RE = re.compile(r"\b(?:texture2D\w*|textureCube\w*|texture3D\w*|gl_FragColor|gl_FragData|"
                      r"varying|attribute|iGlobalTime)\b")
 _RESERVED_ID_RE = re.compile(r"\b(?:\w*__\w*|_?webgl_\w*)\b")
-_CALL_RE = re.compile(r"\b([A-Za-z_]\w*)\s*\(")
-_CHANNEL_RE = re.compile(r"\biCh(?:annel)?([0-3])\b")
+_CALL_RE = re.compile(r"([A-Za-z_]\w*)\s*\(")
+_CHANNEL_RE = re.compile(r"iCh(?:annel)?([0-3])\b")
+_TRAILING_IDENT_RE = re.compile(r"[A-Za-z_]\w*$")
+_PROTO_HINT_RE = re.compile(r"\)\s*;")
+_PROTO_RE = re.compile(r"(?<![\w.])[A-Za-z_]\w*\s+([A-Za-z_]\w*)$")
+# (no leading \b in patterns run over whole files: it defeats re's literal-prefix search)
+_OUT_HINT_RE = re.compile(r"out\b|layout\b")
+_MAIN_RE = re.compile(r"main\s*\(\s*\)\s*\{")
+_TRAILING_QUALIFIER_RE = re.compile(r"\b(?:flat|smooth|centroid|invariant|highp|mediump|lowp)$")
+_ES1_WORDS = ("texture2D", "textureCube", "texture3D", "gl_Frag", "varying", "attribute",
+              "iGlobalTime")
 
 _ES1_FIX = {
     "texture2D": "use `texture`",
@@ -90,6 +100,10 @@ _WRAPPER_NAMES: dict[PassKind, tuple[str, ...]] = {
 }
 
 
+def _is_word(ch: str) -> bool:
+    return ch.isalnum() or ch == "_"
+
+
 def blank_comments(code: str) -> str:
     """``code`` with every comment replaced by spaces; lines, columns and length are kept."""
     if "/" not in code:
@@ -98,22 +112,26 @@ def blank_comments(code: str) -> str:
     prev = 0
     for m in _COMMENT_RE.finditer(code):
         parts.append(code[prev:m.start()])
-        t = m.group()
-        if "\n" in t:
-            parts.append("\n".join(" " * len(x) for x in t.split("\n")))
-        else:
-            parts.append(" " * len(t))
+        parts.append(_blank(m.group()))
         prev = m.end()
     parts.append(code[prev:])
     return "".join(parts)
 
 
+def _blank(text: str) -> str:
+    if "\n" not in text:
+        return " " * len(text)
+    return "\n".join(" " * len(x) for x in text.split("\n"))
+
+
 def _blank_spans(text: str, spans: list[tuple[int, int]]) -> str:
+    if not spans:
+        return text
     parts: list[str] = []
     prev = 0
     for a, b in spans:
         parts.append(text[prev:a])
-        parts.append(re.sub(r"[^\n]", " ", text[a:b]))
+        parts.append(_blank(text[a:b]))
         prev = b
     parts.append(text[prev:])
     return "".join(parts)
@@ -166,7 +184,12 @@ class Analysis:
 
     @cached_property
     def macros(self) -> set[str]:
-        return set(_DEFINE_RE.findall(self.blanked)) if self.directives else set()
+        out = set()
+        for d in self.directives:
+            m = _DEFINE_RE.match(d.group())
+            if m:
+                out.add(m.group(1))
+        return out
 
     @cached_property
     def body_spans(self) -> list[tuple[int, int]]:
@@ -188,21 +211,47 @@ class Analysis:
         out: dict[str, list[tuple[int, int]]] = {}
         flat = self.top_flat
         for a, b in self.body_spans:
-            m = re.search(r"\b([A-Za-z_]\w*)\s*\(\s*\)\s*$", flat[max(0, a - 400):a - 1])
-            if m and m.group(1) != "struct":
-                out.setdefault(m.group(1), []).append((a, b))
+            head = flat[max(0, a - 400):a - 1].rstrip()
+            if not head.endswith(")"):
+                continue
+            head = head[:head.rfind("(")].rstrip()[-80:]
+            m = _TRAILING_IDENT_RE.search(head)
+            if m:
+                out.setdefault(m.group(), []).append((a, b))
         return out
 
     @cached_property
-    def prototypes(self) -> list[re.Match[str]]:
-        return list(re.finditer(r"\b[A-Za-z_]\w*\s+([A-Za-z_]\w*)\s*\(\s*\)\s*;", self.top_flat))
+    def prototypes(self) -> dict[str, int]:
+        """File-scope function prototypes: name -> offset of the name (first one)."""
+        flat = self.top_flat
+        out: dict[str, int] = {}
+        for m in _PROTO_HINT_RE.finditer(flat):
+            open_ = flat.rfind("(", 0, m.start())
+            lo = max(0, open_ - 200)
+            head = flat[lo:open_].rstrip()
+            h = _PROTO_RE.search(head[-120:])
+            if h:
+                off = lo + len(head) - len(head[-120:]) + h.start(1)
+                out.setdefault(h.group(1), off)
+        return out
 
     @cached_property
     def global_outputs(self) -> list[int]:
         """Offsets of file-scope ``out`` / ``layout`` declarations."""
-        return [m.start(1) for m in re.finditer(
-            r"(?:^|[;}])\s*((?:layout\s*\(\s*\)\s*)?(?:(?:flat|smooth|centroid|invariant|highp|"
-            r"mediump|lowp)\s+)*(?:layout|out)\b)", self.top_flat)]
+        flat = self.top_flat
+        out = []
+        for m in _OUT_HINT_RE.finditer(flat):
+            if m.start() and _is_word(flat[m.start() - 1]):
+                continue
+            head = flat[max(0, m.start() - 200):m.start()].rstrip()
+            while True:
+                q = _TRAILING_QUALIFIER_RE.search(head[-40:])
+                if not q:
+                    break
+                head = head[:len(head) - len(q.group())].rstrip()
+            if (not head and m.start() <= 200) or head.endswith((";", "}")):
+                out.append(m.start())
+        return out
 
     # -- positions -------------------------------------------------------------------------
     @cached_property
@@ -223,6 +272,17 @@ class Analysis:
         line, col = self.position(offset)
         return Diagnostic(self.pass_.path, line, col, severity, message, code,
                           self.line_text(line))
+
+
+def _entry_point(a: Analysis) -> Diagnostic | None:
+    """:func:`source.check_entry_point`, given the comment-free code (it strips comments
+    itself, which is the slow part), with the source line put back."""
+    if a.pass_.kind not in ENTRY_POINTS:
+        return None
+    d = check_entry_point(dataclasses.replace(a.pass_, code=a.blanked))
+    if d is None or d.line is None:
+        return d
+    return dataclasses.replace(d, source_line=a.line_text(d.line))
 
 
 def _uniform_names(kind: PassKind, sampler_types: tuple[str, ...]) -> dict[str, str]:
@@ -256,7 +316,7 @@ def site_checks(pass_: Pass, shader: Shader | None = None, *,
     as pasted into an Image pass."""
     a = analysis or Analysis(pass_)
     out: list[Diagnostic] = []
-    d = check_entry_point(pass_)
+    d = _entry_point(a)
     if d is not None:
         out.append(d)
     contexts = _context_passes(pass_, shader)
@@ -288,7 +348,9 @@ def site_checks(pass_: Pass, shader: Shader | None = None, *,
                                       "ST002"))
 
     # ST003: a user main()
-    for m in re.finditer(r"\bmain\s*\(\s*\)\s*\{", a.top_flat):
+    for m in _MAIN_RE.finditer(a.top_flat):
+        if m.start() and _is_word(a.top_flat[m.start() - 1]):
+            continue
         entry = ENTRY_POINTS.get(pass_.kind, ("mainImage", ""))[0]
         what = ("calls your mainImage / mainSound / mainCubemap" if pass_.kind is PassKind.COMMON
                 else f"calls your {entry}")
@@ -296,7 +358,8 @@ def site_checks(pass_: Pass, shader: Shader | None = None, *,
                           f"itself and {what}", "ST003"))
 
     # ST005: the wrapper's own names, redefined at file scope
-    names = {n: p.name for p in reversed(contexts) for n in _WRAPPER_NAMES.get(p.kind, ())}
+    names = {n: p.name for p in reversed(contexts) for n in _WRAPPER_NAMES.get(p.kind, ())
+             if n in a.top_flat}
     if names:
         pat = re.compile(r"\b(" + "|".join(names) + r")\b(\s*\(\s*\)\s*\{|\s*[;=\[,])")
         for m in pat.finditer(a.top_flat):
@@ -306,7 +369,8 @@ def site_checks(pass_: Pass, shader: Shader | None = None, *,
                               f"pass wrapper: rename your {what}", "ST005"))
 
     # ST007: ES 1.00 leftovers (unless the user #defines or defines the name)
-    for m in _ES1_RE.finditer(a.statements):
+    es1 = any(w in a.statements for w in _ES1_WORDS)
+    for m in (_ES1_RE.finditer(a.statements) if es1 else ()):
         n = m.group()
         if n not in _ES1_FIX or n in a.macros or n in a.functions:
             continue
@@ -361,6 +425,8 @@ def channel_checks(shader: Shader, manifest: bool | None = None) -> list[Diagnos
         a = Analysis(p)
         seen = set()
         for m in _CHANNEL_RE.finditer(a.blanked):
+            if m.start() and _is_word(a.blanked[m.start() - 1]):
+                continue
             i = int(m.group(1))
             if i in seen:
                 continue

@@ -140,38 +140,25 @@ class _Unit:
     analyses: list[checks.Analysis]  # the user code in it: [Common,] this pass
 
 
-def _has_cycle(graph: dict[str, set[str]]) -> bool:
-    state: dict[str, int] = {}
-
-    def visit(n: str) -> bool:
-        state[n] = 1
-        for m in graph.get(n, ()):
-            s = state.get(m, 0)
-            if s == 1 or (s == 0 and visit(m)):
-                return True
-        state[n] = 2
-        return False
-
-    return any(state.get(n, 0) == 0 and visit(n) for n in graph)
-
-
 def needs_link(analyses: Sequence[checks.Analysis]) -> bool:
     """Whether glslang's link stage could find something in this code: a prototype (a called
-    function may have no body), a call graph with a cycle by name (recursion, or overloads
-    calling each other), or a file-scope output. Otherwise linking cannot fail."""
-    graph: dict[str, set[str]] = {}
+    function may have no body; calls through prototypes are also the only way to recurse
+    through other functions, since GLSL needs a function declared before its use), a function
+    whose body calls its own name (recursion, or an overload calling another), or a file-scope
+    output. Otherwise linking cannot fail."""
     for a in analyses:
         if a.prototypes or a.global_outputs:
             return True
-        for n in a.functions:
-            graph.setdefault(n, set())
-    for a in analyses:
+        code = a.statements
         for name, spans in a.functions.items():
             for s, e in spans:
-                for m in checks._CALL_RE.finditer(a.statements, s, e):
-                    if m.group(1) in graph:
-                        graph[name].add(m.group(1))
-    return _has_cycle(graph)
+                i = code.find(name, s, e)
+                while i >= 0:
+                    j = i + len(name)
+                    if not checks._is_word(code[i - 1]) and code[j:j + 40].lstrip()[:1] == "(":
+                        return True
+                    i = code.find(name, j, e)
+    return False
 
 
 def _units(index: int, shader: Shader) -> list[_Unit]:
@@ -253,10 +240,9 @@ def _link_place(unit: _Unit, text: str) -> tuple[str, int | None, int | None, st
         if want_def and name in a.functions:
             off = a.top_flat.rfind(name, 0, a.functions[name][0][0])
         else:
-            pm = next((p for p in a.prototypes if p.group(1) == name), None)
-            if pm is None:
+            if name not in a.prototypes:
                 continue
-            off = pm.start(1)
+            off = a.prototypes[name]
         line, col = a.position(off)
         return a.pass_.path, line, col, a.line_text(line)
     return unit.pass_.path, None, None, None
