@@ -111,7 +111,7 @@ def main() -> None:
 @click.argument("shader")
 @click.option("-o", "--output", required=True,
               help="Output: .png .exr .jpg (a still), .gif (an animation), a pattern like "
-                   "frames/%04d.png (a sequence), or - for stdout.")
+                   "frames/%04d.png (a sequence), .wav (the Sound pass), or - for stdout.")
 @click.option("--size", type=SizeType(), help="Render size, e.g. 640x360 (default: the "
               "chapter's size, else 640x360).")
 @click.option("--time", "time_", type=float, callback=positive("--time", True),
@@ -124,7 +124,8 @@ def main() -> None:
 @click.option("--start", type=float, callback=positive("--start", True),
               help="iTime of an animation's first frame (default 0).")
 @click.option("--duration", type=float, callback=positive("--duration"),
-              help="Seconds of animation (default: the chapter's GIF duration, else 3).")
+              help="Seconds of animation (default: the chapter's GIF duration, else 3), or of "
+                   "sound for .wav (default 60, as the site's export).")
 @click.option("--frames", "nframes", type=int, callback=positive("--frames"),
               help="Number of frames of animation (instead of --duration).")
 @click.option("--mouse", type=MouseType(), help="iMouse: X,Y (button held there) or the raw "
@@ -135,11 +136,14 @@ def main() -> None:
               callback=positive("--timeout"),
               help="Seconds the GL work of one frame (or the compile) may take before the "
                    "render is stopped.")
+@click.option("--stand-in", type=click.Path(exists=True, dir_okay=False),
+              help="An image bound in place of inputs that cannot exist offline (webcam, mic, "
+                   "music, video).")
 @click.option("--no-zero-init", is_flag=True,
               help="Leave uninitialised variables alone (WebGL zeroes them; for comparison).")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
-           nframes: int | None, mouse: Any, date: Any, timeout: float,
+           nframes: int | None, mouse: Any, date: Any, timeout: float, stand_in: str | None,
            no_zero_init: bool) -> None:
     """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
     from shadertoy_cli import jobs
@@ -151,7 +155,7 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
-        timeout=timeout, zero_init=not no_zero_init,
+        timeout=timeout, zero_init=not no_zero_init, stand_in=stand_in,
     )
     show_progress = sys.stderr.isatty()
     bar_ctx: Any = None

@@ -32,6 +32,8 @@ class FrameInputs:
     #: the date at iTime = 0; iDate advances with iTime as the site's wall clock would.
     date: _dt.datetime = field(default=DEFAULT_DATE)
     sample_rate: float = SAMPLE_RATE
+    #: the site's 256x3 keyboard texture (rows: down, pressed this frame, toggled)
+    keyboard: bytes = bytes(768)
 
     @property
     def time_delta(self) -> float:

@@ -9,14 +9,15 @@ from __future__ import annotations
 import datetime as dt
 import shutil
 import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import BinaryIO, Callable
 
-from shadertoy_cli import __version__, output
+from shadertoy_cli import __version__, inputs, output, sound
 from shadertoy_cli.chapters import find_chapter
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count, single_frame, timeline
-from shadertoy_cli.render import DEFAULT_TIMEOUT, iter_frames
+from shadertoy_cli.render import (DEFAULT_TIMEOUT, iter_frames, needs_history,
+                                  render_sound_blocks, with_history)
 from shadertoy_cli.shader import Shader, load_shader
 
 DEFAULT_SIZE = (640, 360)
@@ -39,6 +40,8 @@ class RenderJob:
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
     zero_init: bool = True
+    #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
+    stand_in: str | None = None
 
 
 @dataclass(frozen=True)
@@ -46,8 +49,27 @@ class ResolvedJob:
     shader: Shader
     spec: output.OutputSpec
     size: tuple[int, int]
+    #: every frame to draw (with history for buffers), and which of them are output
     frames: list[FrameInputs]
+    emit: list[bool]
     fps: float
+    duration: float = 0.0  # audio only
+
+
+def scripted(shader: Shader, frames: list[FrameInputs], mouse_given: bool) -> list[FrameInputs]:
+    """Apply the manifest's scripted mouse path and key events to each frame."""
+    man = shader.manifest
+    if man is None or not (man.mouse or man.keys):
+        return frames
+    out = []
+    for f in frames:
+        kw = {}
+        if man.mouse and not mouse_given:
+            kw["mouse"] = inputs.mouse_at(man.mouse, f.frame)
+        if man.keys:
+            kw["keyboard"] = inputs.keyboard_at(man.keys, f.frame).texture()
+        out.append(replace(f, **kw))
+    return out
 
 
 def resolve(job: RenderJob) -> ResolvedJob:
@@ -62,6 +84,12 @@ def resolve(job: RenderJob) -> ResolvedJob:
             chapter = find_chapter(p.name)
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
+    if spec.kind == "wav":
+        if job.frames is not None or job.time is not None or job.frame is not None:
+            raise UsageError("a .wav output takes --duration (seconds of sound), not "
+                             "--time/--frame/--frames")
+        return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
+                           job.duration or sound.DEFAULT_DURATION)
     multi = spec.multi_frame or animated_stdout
     size = job.size or (chapter.size if chapter else DEFAULT_SIZE)
     extra = {"mouse": job.mouse or (0.0, 0.0, 0.0, 0.0), "date": job.date or DEFAULT_DATE}
@@ -87,7 +115,12 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is None and job.frame is None:
             t = chapter.still_time if chapter else 0.0
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
-    return ResolvedJob(shader, spec, size, frames, fps)
+    emit = [True] * len(frames)
+    if needs_history(shader):
+        # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
+        frames, emit = with_history(frames)
+    frames = scripted(shader, frames, job.mouse is not None)
+    return ResolvedJob(shader, spec, size, frames, emit, fps)
 
 
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
@@ -99,9 +132,15 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     from shadertoy_cli import checks
 
     checks.precheck(r.shader)
+    if spec.kind == "wav":
+        nblocks, samples = sound.blocks_for(r.duration)
+        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
+                        samples)
+        return [spec.target]
     frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
-                              zero_init=job.zero_init, timeout=job.timeout)
-    total = len(r.frames)
+                              zero_init=job.zero_init, timeout=job.timeout, emit=r.emit,
+                              stand_in=job.stand_in)
+    total = sum(r.emit)
     written: list[str] = []
     if spec.kind == "gif":
         gif = output.GifWriter(spec.target, r.fps)

@@ -22,6 +22,7 @@ from shadertoy_cli.errors import OutputError, UsageError
 
 STILL_EXTENSIONS = {".png", ".exr", ".jpg", ".jpeg"}
 ANIMATION_EXTENSIONS = {".gif"}
+AUDIO_EXTENSIONS = {".wav"}
 _PATTERN_RE = re.compile(r"%0?\d*d")
 
 
@@ -30,7 +31,7 @@ class OutputSpec:
     """What ``-o`` asked for."""
 
     target: str  # a path, a printf pattern, or "-"
-    kind: str  # "still" | "gif" | "sequence" | "stdout"
+    kind: str  # "still" | "gif" | "sequence" | "stdout" | "wav"
     ext: str  # ".png", ".exr", ".gif", ... ("" for raw stdout)
 
     @property
@@ -54,9 +55,11 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
         return OutputSpec(target, "sequence", ext)
     if ext in ANIMATION_EXTENSIONS:
         return OutputSpec(target, "gif", ext)
+    if ext in AUDIO_EXTENSIONS:
+        return OutputSpec(target, "wav", ext)
     if ext in STILL_EXTENSIONS:
         return OutputSpec(target, "still", ext)
-    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS)
+    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS | AUDIO_EXTENSIONS)
     raise UsageError(f"unknown output extension {ext or '(none)'!r} in {target!r} "
                      f"(use one of {', '.join(known)}, a pattern like frames/%04d.png, or -)")
 
@@ -76,6 +79,9 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
     except OSError as e:
         raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written file gets the usual mode
     try:
         yield tmp
         os.replace(tmp, dest)
@@ -99,7 +105,7 @@ def _check_writable(dest: str | os.PathLike[str]) -> None:
 
 
 def check_target(spec: OutputSpec) -> None:
-    if spec.kind in ("still", "gif"):
+    if spec.kind in ("still", "gif", "wav"):
         _check_writable(spec.target)
     elif spec.kind == "sequence":
         _check_writable(spec.target % 0)

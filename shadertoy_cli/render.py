@@ -16,7 +16,7 @@ import os
 import sys
 import time
 import traceback
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
@@ -47,9 +47,25 @@ def _check_size(size: tuple[int, int]) -> tuple[int, int]:
 
 # --- the worker process ----------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class RenderRequest:
+    """One job for the worker: what to draw and which frames to send back."""
+
+    shader: Shader
+    size: tuple[int, int]
+    frames: tuple[FrameInputs, ...]
+    #: per frame: read it back and send it (False: drawn only to advance buffer state)
+    emit: tuple[bool, ...]
+    float_output: bool = False
+    zero_init: bool = True
+    draw_only: bool = False
+    stand_in: str | None = None
+    cube_size: int = 1024
+
+
 def _worker_main(conn: Any) -> None:
     """Serve render jobs until the pipe closes. Owns the one GL context of the process."""
-    from shadertoy_cli.renderer import Renderer, create_context, gl_info
+    from shadertoy_cli.renderer import Renderer, SoundRenderer, create_context, gl_info
 
     ctx = None
     while True:
@@ -57,7 +73,6 @@ def _worker_main(conn: Any) -> None:
             job = conn.recv()
         except (EOFError, OSError):
             break
-        kind = job[0]
         try:
             if ctx is None:
                 t0 = time.perf_counter()
@@ -65,28 +80,41 @@ def _worker_main(conn: Any) -> None:
                 ctx_s = time.perf_counter() - t0
             else:
                 ctx_s = 0.0
-            if kind == "info":
+            if job[0] == "info":
                 conn.send(("info", gl_info(ctx)))
                 continue
-            _, shader, size, float_output, zero_init, frames, draw_only = job
+            if job[0] == "sound":
+                _, shader, blocks, inputs = job
+                with SoundRenderer(shader, ctx=ctx) as snd:
+                    conn.send(("compiled", ctx_s, 0.0))
+                    for b in range(blocks):
+                        data = snd.block(b, inputs).tobytes()
+                        conn.send(("block",))
+                        conn.send_bytes(data)
+                conn.send(("done",))
+                continue
+            req: RenderRequest = job[1]
             t0 = time.perf_counter()
-            with Renderer(shader, size, float_output=float_output, zero_init=zero_init,
-                          ctx=ctx) as r:
+            with Renderer(req.shader, req.size, float_output=req.float_output,
+                          zero_init=req.zero_init, ctx=ctx, stand_in=req.stand_in,
+                          cube_size=req.cube_size) as r:
                 r.finish()
                 compile_s = time.perf_counter() - t0
                 conn.send(("compiled", ctx_s, compile_s))
-                for inputs in frames:
+                for inputs, emit in zip(req.frames, req.emit):
                     t1 = time.perf_counter()
                     r.draw(inputs)
+                    if not emit:
+                        continue
                     r.finish()
                     t2 = time.perf_counter()
-                    if draw_only:
+                    if req.draw_only:
                         conn.send(("drawn", t2 - t1))
                         continue
                     arr = r.read()
                     t3 = time.perf_counter()
+                    conn.send(("frame", t2 - t1, t3 - t2))  # header first: errors stay readable
                     conn.send_bytes(arr.tobytes())
-                    conn.send(("frame", t2 - t1, t3 - t2))
             conn.send(("done",))
         except errors.CompileError as e:
             conn.send(("compile_error", e.diagnostics))
@@ -177,6 +205,29 @@ def _describe(shader: Shader, inputs: FrameInputs | None, timeout: float) -> str
             "(raise --timeout to allow more)")
 
 
+def needs_history(shader: Shader) -> bool:
+    """Whether frame N depends on frames before it (the shader has buffers or Cube A)."""
+    return any(p.kind.value in ("buffer", "cubemap") for p in shader.passes.values())
+
+
+def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
+    """The frames to draw so stateful passes reach ``frames``: 0..last at the same fps, with the
+    requested ones marked to be sent back. Frames already consecutive from 0 cost nothing extra."""
+    if not frames:
+        return [], []
+    fps = frames[0].fps
+    wanted = {f.frame: f for f in frames}
+    last = max(wanted)
+    base = frames[0]
+    out, emit = [], []
+    for n in range(last + 1):
+        f = wanted.get(n) or replace(base, time=n / fps, frame=n,
+                                     mouse=base.mouse, keyboard=base.keyboard)
+        out.append(f)
+        emit.append(n in wanted)
+    return out, emit
+
+
 def iter_frames(
     shader: Shader,
     size: tuple[int, int],
@@ -187,17 +238,32 @@ def iter_frames(
     timeout: float | None = DEFAULT_TIMEOUT,
     stats: list | None = None,
     draw_only: bool = False,
+    emit: Sequence[bool] | None = None,
+    stand_in: str | None = None,
+    cube_size: int = 1024,
 ) -> Iterator[np.ndarray]:
     """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top.
 
-    uint8 RGBA as the site's canvas shows it, or float32 RGBA with ``float_output``. Each frame
-    (and the compile) must finish within ``timeout`` seconds, else the worker is killed and
+    uint8 RGBA as the site's canvas shows it, or float32 RGBA with ``float_output``. Frames whose
+    ``emit`` flag is False are drawn (advancing buffers) but not sent back. Each frame (and the
+    compile) must finish within ``timeout`` seconds, else the worker is killed and
     :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
     """
     w, h = _check_size(size)
     frames = list(frames)
+    emit = list(emit) if emit is not None else [True] * len(frames)
+    req = RenderRequest(shader, (w, h), tuple(frames), tuple(emit), float_output, zero_init,
+                        draw_only, stand_in, cube_size)
+    # a deadline per emitted frame covers the frames drawn silently before it
+    per_emit = []
+    pending = 0
+    for f, e in zip(frames, emit):
+        pending += 1
+        if e:
+            per_emit.append((f, pending))
+            pending = 0
     worker = _get_worker()
-    worker.conn.send(("render", shader, (w, h), float_output, zero_init, frames, draw_only))
+    worker.conn.send(("render", req))
     done = False
     try:
         worker.wait(timeout, _describe(shader, None, timeout or 0))
@@ -206,18 +272,20 @@ def iter_frames(
         ctx_s, compile_s = msg[1], msg[2]
         draw_s = read_s = 0.0
         dtype = np.float32 if float_output else np.uint8
-        for inputs in frames:
-            worker.wait(timeout, _describe(shader, inputs, timeout or 0))
+        for inputs, nframes in per_emit:
+            limit = None if timeout is None else timeout * nframes
+            worker.wait(limit, _describe(shader, inputs, timeout or 0))
             if draw_only:
                 msg = worker.recv()
                 _raise_from(msg)
                 draw_s += msg[1]
                 yield np.empty((0,), np.uint8)
                 continue
-            data = worker.conn.recv_bytes()
             msg = worker.recv()
+            _raise_from(msg)
             draw_s += msg[1]
             read_s += msg[2]
+            data = worker.conn.recv_bytes()
             yield np.frombuffer(data, dtype=dtype).reshape(h, w, 4)
         worker.wait(timeout, _describe(shader, None, timeout or 0))
         msg = worker.recv()
@@ -246,6 +314,28 @@ def render_frame(
 def render_frames(shader: Shader, size: tuple[int, int], frames: Iterable[FrameInputs],
                   **kwargs: Any) -> list[np.ndarray]:
     return [a.copy() for a in iter_frames(shader, size, list(frames), **kwargs)]
+
+
+def render_sound_blocks(shader: Shader, blocks: int, inputs: FrameInputs = FrameInputs(), *,
+                        timeout: float | None = DEFAULT_TIMEOUT) -> Iterator[np.ndarray]:
+    """The Sound pass's first ``blocks`` 512x512 blocks as (512*512, 4) uint8 arrays."""
+    worker = _get_worker()
+    worker.conn.send(("sound", shader, blocks, inputs))
+    done = False
+    try:
+        for _ in range(blocks + 1):
+            worker.wait(timeout, f"{shader.path}: error: the Sound pass did not finish a block "
+                        f"within {timeout:g} s (raise --timeout to allow more)")
+            msg = worker.recv()
+            _raise_from(msg)
+            if msg[0] == "block":
+                yield np.frombuffer(worker.conn.recv_bytes(), np.uint8).reshape(-1, 4)
+        worker.wait(timeout, f"{shader.path}: error: the Sound pass did not finish")
+        _raise_from(worker.recv())
+        done = True
+    finally:
+        if not done:
+            _drop_worker()
 
 
 def gl_info(timeout: float = 30.0) -> dict[str, str]:

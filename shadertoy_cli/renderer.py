@@ -3,29 +3,50 @@
 ``Renderer`` owns every GL object it creates and releases them all in ``close()``. It runs in
 whatever process creates it; the public API in :mod:`shadertoy_cli.render` runs it in a worker
 process so a runaway shader can be killed.
+
+Each frame runs the passes in the site's order (Buffer A-D, Cube A, Image). Buffers are RGBA32F
+and double-buffered: a pass drawing into a buffer writes its back texture, which then becomes
+the front. A pass reading a buffer samples its front texture, so a buffer drawn earlier this
+frame gives this frame's data, and itself or a later one gives the previous frame's.
 """
 
 from __future__ import annotations
 
 import os
 import re
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable
+from shadertoy_cli import inputs as inputs_mod
+from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputError
 from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.passes import PassKind
+from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import VERTEX_SHADER, Assembled, assemble, check_entry_point
 from shadertoy_cli.uniforms import PassContext, values_for
 
 #: Debian packages that provide EGL + Mesa's llvmpipe.
 GL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1"
+#: Size of a Cube A face (the site renders 1024x1024).
+CUBE_SIZE = 1024
+SOUND_BLOCK = 512
+GL_SRGB8_ALPHA8 = 0x8C43
 
 # Mesa: "0:12(5): error: ..."; also NVIDIA "0(12) : error C0000: ..."
 _MESA_RE = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(error|warning)\s*:\s*(.*)$")
 _NV_RE = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(error|warning)\s*\w*\s*:\s*(.*)$")
+
+# Cube faces in GL order +X -X +Y -Y +Z -Z: (major axis, s axis, t axis) of GL's face mapping
+_FACES = (
+    ((1, 0, 0), (0, 0, -1), (0, -1, 0)),
+    ((-1, 0, 0), (0, 0, 1), (0, -1, 0)),
+    ((0, 1, 0), (1, 0, 0), (0, 0, 1)),
+    ((0, -1, 0), (1, 0, 0), (0, 0, -1)),
+    ((0, 0, 1), (1, 0, 0), (0, -1, 0)),
+    ((0, 0, -1), (-1, 0, 0), (0, -1, 0)),
+)
 
 
 def create_context(backend: str | None = None) -> Any:
@@ -72,7 +93,7 @@ def parse_gl_log(log: str, assembled: Assembled) -> list[Diagnostic]:
         m = _MESA_RE.match(raw)
         if m:
             line, sev, msg = int(m.group(2)), m.group(4), m.group(5)
-            col = mesa_column(assembled.source_line(line), int(m.group(3)))
+            col: int | None = mesa_column(assembled.source_line(line), int(m.group(3)))
         else:
             m2 = _NV_RE.match(raw)
             if not m2:
@@ -87,22 +108,73 @@ def parse_gl_log(log: str, assembled: Assembled) -> list[Diagnostic]:
     return out
 
 
-class Renderer:
-    """Compiled passes of one shader at one size, ready to draw frames.
+def _write_uniform(u: Any, value: object) -> None:
+    """Set a uniform; arrays are cut to the elements the compiler kept (it drops unused ones)."""
+    if isinstance(value, tuple) and value and isinstance(value[0], (tuple, float, int)) and \
+            getattr(u, "array_length", 1) > 1 or (isinstance(value, tuple) and value and
+                                                   isinstance(value[0], tuple)):
+        n = max(1, getattr(u, "array_length", 1))
+        u.write(np.array(value[:n], dtype="f4").tobytes())
+    else:
+        u.value = value
 
-    Only the Image pass is drawn for now; the structure (one program per pass, targets per
-    pass) is where Buffers A-D and Cube A slot in."""
+
+def compile_program(ctx: Any, assembled: Assembled) -> Any:
+    """A GL program for an assembled pass; compile errors as diagnostics at the user's lines."""
+    import moderngl
+
+    try:
+        return ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=assembled.source)
+    except moderngl.Error as e:
+        diags = parse_gl_log(str(e), assembled)
+        if not diags:
+            text = str(e).strip()
+            diags = [Diagnostic(assembled.wrapper_path, None, None, "error",
+                                text.splitlines()[-1] if text else "compile failed")]
+        raise CompileError(diags) from None
+
+
+@dataclass
+class _Target:
+    """A buffer's double-buffered textures (front = latest completed render)."""
+
+    textures: list[Any]
+    fbos: list[Any]
+    front: int = 0
+    mipmaps: bool = False
+
+    @property
+    def texture(self) -> Any:
+        return self.textures[self.front]
+
+
+@dataclass
+class _PassGL:
+    pass_: Pass
+    assembled: Assembled
+    program: Any
+    vao: Any
+    bindings: list[tuple[int, ChannelInput]] = field(default_factory=list)
+
+
+class Renderer:
+    """Compiled passes of one shader at one size, ready to draw frames."""
 
     def __init__(self, shader: Shader, size: tuple[int, int], *, float_output: bool = False,
-                 zero_init: bool = True, ctx: Any = None):
+                 zero_init: bool = True, ctx: Any = None, cube_size: int = CUBE_SIZE,
+                 stand_in: str | None = None):
         self.shader = shader
         self.width, self.height = size
         self.float_output = float_output
+        self.zero_init = zero_init
+        self.cube_size = cube_size
+        self.stand_in = stand_in
         self._objects: list[Any] = []
         self._own_ctx = ctx is None
         self.ctx = ctx or create_context()
+        self.frame_index = 0
         try:
-            self._build(zero_init)
+            self._build()
         except BaseException:
             self.close()
             raise
@@ -113,60 +185,258 @@ class Renderer:
         return obj
 
     def _compile(self, assembled: Assembled) -> Any:
-        import moderngl
+        return self._keep(compile_program(self.ctx, assembled))
 
-        try:
-            return self._keep(self.ctx.program(vertex_shader=VERTEX_SHADER,
-                                               fragment_shader=assembled.source))
-        except moderngl.Error as e:
-            diags = parse_gl_log(str(e), assembled)
-            if not diags:
-                diags = [Diagnostic(assembled.wrapper_path, None, None, "error",
-                                    str(e).strip().splitlines()[-1] if str(e).strip() else
-                                    "compile failed")]
-            raise CompileError(diags) from None
-
-    def _build(self, zero_init: bool) -> None:
-        image = self.shader.image
-        problem = check_entry_point(image)
-        if problem is not None:
-            raise CompileError([problem])
-        self.assembled = assemble(image, self.shader.common, zero_init=zero_init)
-        self.program = self._compile(self.assembled)
+    def _build(self) -> None:
         quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
         self.vbo = self._keep(self.ctx.buffer(quad.tobytes()))
-        self.vao = self._keep(self.ctx.vertex_array(self.program, [(self.vbo, "2f", "pos")]))
+        self._samplers: dict[tuple, Any] = {}
+        self._textures: dict[str, tuple[Any, tuple[float, float, float]]] = {}
+        self.targets: dict[str, _Target] = {}
+        self.passes: list[_PassGL] = []
+        drawn = [p for p in self.shader.in_render_order() if p.kind is not PassKind.SOUND]
+        # every problem in every pass is reported at once
+        problems = [d for p in drawn if (d := check_entry_point(p)) is not None]
+        if problems:
+            raise CompileError(problems)
+        errors: list[Diagnostic] = []
+        for p in drawn:
+            assembled = assemble(p, self.shader.common, zero_init=self.zero_init)
+            try:
+                prog = self._compile(assembled)
+            except CompileError as e:
+                errors += e.diagnostics
+                continue
+            vao = self._keep(self.ctx.vertex_array(prog, [(self.vbo, "2f", "pos")]))
+            self.passes.append(_PassGL(p, assembled, prog, vao))
+        if errors:
+            raise CompileError(errors)
+        # targets: buffers RGBA32F double-buffered, Cube A RGBA16F double-buffered, Image 8-bit
+        for pg in self.passes:
+            name = pg.pass_.name
+            if pg.pass_.kind is PassKind.BUFFER:
+                self.targets[name] = self._double((self.width, self.height), "f4")
+            elif pg.pass_.kind is PassKind.CUBEMAP:
+                self.targets[name] = self._double_cube(self.cube_size)
         dtype = "f4" if self.float_output else "f1"
         self.color = self._keep(self.ctx.texture((self.width, self.height), 4, dtype=dtype))
         self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.color]))
-        self.pass_ctx = PassContext(self.width, self.height)
+        for pg in self.passes:
+            for i, ch in enumerate(pg.pass_.channels):
+                if ch is None:
+                    continue
+                if ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP) and ch.source in (
+                        "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A"):
+                    if ch.source not in self.targets:
+                        raise InputError(f"{pg.pass_.path}: error: iChannel{i} reads "
+                                         f"{ch.source}, but the shader has no such pass")
+                    if ch.sampler.filter == "mipmap":
+                        self.targets[ch.source].mipmaps = True
+                elif ch.kind is InputKind.UNAVAILABLE:
+                    if self.stand_in is None:
+                        raise InputError(
+                            f"{pg.pass_.path}: error: iChannel{i} is a {ch.source} input, which "
+                            "cannot exist offline; bind a still image in its place with "
+                            f"--stand-in FILE or `iChannel{i} = {{ media = \"{ch.source}\", "
+                            "still = \"FILE\" }` in shadertoy.toml")
+                    ch = ChannelInput(InputKind.TEXTURE, self.stand_in, ch.sampler)
+                    self._load_texture(ch)
+                elif ch.kind is not InputKind.KEYBOARD:
+                    self._load_texture(ch)
+                pg.bindings.append((i, ch))
+        self.keyboard = self._keep(self.ctx.texture((256, 3), 1, dtype="f1"))
+        self.keyboard.filter = (self._gl.NEAREST, self._gl.NEAREST)
 
-    # -- frames ------------------------------------------------------------------------------
-    def _set_uniforms(self, prog: Any, kind: PassKind, inputs: FrameInputs) -> None:
-        for name, value in values_for(kind, inputs, self.pass_ctx).items():
-            if name not in prog:
-                continue
-            u = prog[name]
-            if isinstance(value, tuple) and value and isinstance(value[0], tuple):
-                u.write(np.array(value, dtype="f4").tobytes())
-            else:
-                u.value = value
-
-    def draw(self, inputs: FrameInputs) -> None:
-        """Draw one frame into the target (no readback)."""
+    @property
+    def _gl(self) -> Any:
         import moderngl
 
-        self._set_uniforms(self.program, PassKind.IMAGE, inputs)
-        self.fbo.use()
-        self.ctx.viewport = (0, 0, self.width, self.height)
-        self.vao.render(moderngl.TRIANGLE_STRIP)
+        return moderngl
+
+    def _double(self, size: tuple[int, int], dtype: str) -> _Target:
+        texs, fbos = [], []
+        for _ in range(2):
+            t = self._keep(self.ctx.texture(size, 4, dtype=dtype))
+            t.write(np.zeros((size[1], size[0], 4), np.float32 if dtype == "f4" else np.float16))
+            texs.append(t)
+            fbos.append(self._keep(self.ctx.framebuffer(color_attachments=[t])))
+        return _Target(texs, fbos)
+
+    def _double_cube(self, n: int) -> _Target:
+        texs = []
+        for _ in range(2):
+            t = self._keep(self.ctx.texture_cube((n, n), 4, dtype="f2"))
+            zero = np.zeros((n, n, 4), np.float16).tobytes()
+            for face in range(6):
+                t.write(face, zero)
+            texs.append(t)
+        # faces are drawn into one 2D face target, then copied into the cube GPU-side
+        self._face = self._keep(self.ctx.texture((n, n), 4, dtype="f2"))
+        self._face_fbo = self._keep(self.ctx.framebuffer(color_attachments=[self._face]))
+        self._face_buf = self._keep(self.ctx.buffer(reserve=n * n * 8))
+        return _Target(texs, [])
+
+    def _load_texture(self, ch: ChannelInput) -> None:
+        key = f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
+        if key in self._textures:
+            return
+        ctx = self.ctx
+        if ch.kind is InputKind.TEXTURE:
+            a = inputs_mod.read_rgba(ch.source)
+            if ch.sampler.vflip:
+                a = a[::-1]  # the site's default: row 0 of the file is the top (v = 1)
+            h, w = a.shape[:2]
+            if a.dtype == np.uint8:
+                tex = ctx.texture((w, h), 4, np.ascontiguousarray(a).tobytes(),
+                                  internal_format=GL_SRGB8_ALPHA8 if ch.sampler.srgb else None)
+            else:
+                tex = ctx.texture((w, h), 4, np.ascontiguousarray(a, np.float32).tobytes(),
+                                  dtype="f4")
+            res = (float(w), float(h), 1.0)
+        elif ch.kind is InputKind.CUBEMAP:
+            faces = inputs_mod.cubemap_faces(ch.source)
+            n = faces[0].shape[0]
+            if ch.sampler.vflip:
+                faces = [f[::-1] for f in faces]
+            if faces[0].dtype == np.uint8:
+                tex = ctx.texture_cube((n, n), 4, b"".join(f.tobytes() for f in faces))
+            else:
+                tex = ctx.texture_cube((n, n), 4, b"".join(
+                    np.ascontiguousarray(f, np.float32).tobytes() for f in faces), dtype="f4")
+            res = (float(n), float(n), 1.0)
+        else:  # volume
+            v = inputs_mod.read_volume(ch.source)
+            d, h, w, c = v.shape
+            tex = ctx.texture3d((w, h, d), c, v.tobytes(),
+                                dtype="f1" if v.dtype == np.uint8 else "f4")
+            res = (float(w), float(h), float(d))
+        self._keep(tex)
+        if ch.sampler.filter == "mipmap":
+            tex.build_mipmaps()
+        self._textures[key] = (tex, res)
+
+    def _sampler(self, s: Any, cube_or_3d: bool) -> Any:
+        gl = self._gl
+        key = (s.filter, s.wrap, cube_or_3d)
+        if key not in self._samplers:
+            filt = {"nearest": (gl.NEAREST, gl.NEAREST), "linear": (gl.LINEAR, gl.LINEAR),
+                    "mipmap": (gl.LINEAR_MIPMAP_LINEAR, gl.LINEAR)}[s.filter]
+            rep = s.wrap == "repeat"
+            smp = self.ctx.sampler(filter=filt, repeat_x=rep, repeat_y=rep, repeat_z=rep)
+            if cube_or_3d and s.wrap == "clamp":
+                smp.repeat_z = False
+            self._samplers[key] = self._keep(smp)
+        return self._samplers[key]
+
+    # -- frames ------------------------------------------------------------------------------
+    def _bind_channels(self, pg: _PassGL, inputs: FrameInputs) -> PassContext:
+        res = [(0.0, 0.0, 0.0)] * 4
+        for i, ch in pg.bindings:
+            if ch.source in self.targets:
+                target = self.targets[ch.source]
+                tex = target.texture
+                n = self.cube_size
+                res[i] = (float(n), float(n), 1.0) if ch.source == "Cube A" else (
+                    float(self.width), float(self.height), 1.0)
+            elif ch.kind is InputKind.KEYBOARD:
+                self.keyboard.write(inputs.keyboard)
+                tex = self.keyboard
+                res[i] = (256.0, 3.0, 1.0)
+            else:
+                key = f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
+                tex, res[i] = self._textures[key]
+            tex.use(location=i)
+            sampler = ch.sampler
+            if ch.kind is InputKind.KEYBOARD:
+                sampler = type(ch.sampler)(filter="nearest", wrap="clamp")
+            self._sampler(sampler, ch.kind in (InputKind.CUBEMAP, InputKind.VOLUME)).use(
+                location=i)
+        prog = pg.program
+        for i in range(4):
+            for name in (f"iChannel{i}", f"iCh{i}.sampler"):
+                if name in prog:
+                    prog[name].value = i
+            if f"iCh{i}.size" in prog:
+                prog[f"iCh{i}.size"].value = res[i]
+            if f"iCh{i}.loaded" in prog:
+                prog[f"iCh{i}.loaded"].value = 1 if res[i][0] > 0 else 0
+        return PassContext(self.width, self.height, tuple(res))
+
+    def _set_uniforms(self, prog: Any, kind: PassKind, inputs: FrameInputs,
+                      pctx: PassContext) -> None:
+        for name, value in values_for(kind, inputs, pctx).items():
+            if name not in prog:
+                continue
+            _write_uniform(prog[name], value)
+
+    def draw(self, inputs: FrameInputs) -> None:
+        """Draw one frame: every pass in the site's order (no readback)."""
+        gl = self._gl
+        if inputs.frame == 0:
+            self._clear_buffers()
+        for pg in self.passes:
+            kind = pg.pass_.kind
+            pctx = self._bind_channels(pg, inputs)
+            if kind is PassKind.CUBEMAP:
+                self._draw_cube(pg, inputs, pctx)
+                continue
+            pctx = PassContext(self.width, self.height, pctx.channel_resolutions)
+            self._set_uniforms(pg.program, kind, inputs, pctx)
+            if kind is PassKind.BUFFER:
+                target = self.targets[pg.pass_.name]
+                back = 1 - target.front
+                target.fbos[back].use()
+                self.ctx.viewport = (0, 0, self.width, self.height)
+                pg.vao.render(gl.TRIANGLE_STRIP)
+                target.front = back
+                if target.mipmaps:
+                    target.texture.build_mipmaps()
+            else:
+                self.fbo.use()
+                self.ctx.viewport = (0, 0, self.width, self.height)
+                pg.vao.render(gl.TRIANGLE_STRIP)
+        self.frame_index = inputs.frame + 1
+
+    def _draw_cube(self, pg: _PassGL, inputs: FrameInputs, pctx: PassContext) -> None:
+        n = self.cube_size
+        target = self.targets[pg.pass_.name]
+        back = 1 - target.front
+        prog = pg.program
+        self._set_uniforms(prog, PassKind.CUBEMAP, inputs, PassContext(n, n,
+                                                                          pctx.channel_resolutions))
+        if "unViewport" in prog:
+            prog["unViewport"].value = (0.0, 0.0, float(n), float(n))
+        for face, (major, s_ax, t_ax) in enumerate(_FACES):
+            m, s, t = (np.array(v, np.float32) for v in (major, s_ax, t_ax))
+            corners = [m - s - t, m + s - t, m + s + t, m - s + t, np.zeros(3, np.float32)]
+            if "unCorners" in prog:
+                prog["unCorners"].write(np.array(corners, np.float32).tobytes())
+            self._face_fbo.use()
+            self.ctx.viewport = (0, 0, n, n)
+            pg.vao.render(self._gl.TRIANGLE_STRIP)
+            self._face_fbo.read_into(self._face_buf, components=4, dtype="f2")
+            target.textures[back].write(face, self._face_buf)
+        target.front = back
+        if target.mipmaps:
+            target.texture.build_mipmaps()
+
+    def _clear_buffers(self) -> None:
+        for t in self.targets.values():
+            for fbo in t.fbos:
+                fbo.clear(0.0, 0.0, 0.0, 0.0)
 
     def read(self) -> np.ndarray:
-        """The target as an (h, w, 4) array, row 0 = top of the image."""
+        """The Image target as an (h, w, 4) array, row 0 = top of the image."""
         dtype = "f4" if self.float_output else "f1"
         data = self.fbo.read(components=4, dtype=dtype)
         arr = np.frombuffer(data, dtype=np.float32 if self.float_output else np.uint8)
         return arr.reshape(self.height, self.width, 4)[::-1].copy()
+
+    def read_buffer(self, name: str) -> np.ndarray:
+        """A buffer's latest completed render as float32 (h, w, 4), row 0 = top."""
+        t = self.targets[name]
+        data = t.fbos[t.front].read(components=4, dtype="f4")
+        return np.frombuffer(data, np.float32).reshape(self.height, self.width, 4)[::-1].copy()
 
     def render(self, inputs: FrameInputs) -> np.ndarray:
         self.draw(inputs)
@@ -190,6 +460,73 @@ class Renderer:
             self.ctx = None
 
     def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class SoundRenderer:
+    """The Sound pass: ``mainSound`` drawn into 512x512 RGBA8 blocks exactly as the site does,
+    each texel one stereo sample packed as 16 bits per channel (low byte, high byte)."""
+
+    def __init__(self, shader: Shader, *, ctx: Any = None):
+        self._objects: list[Any] = []
+        self._own_ctx = ctx is None
+        self.ctx = ctx or create_context()
+        try:
+            sound = shader.passes.get("Sound")
+            if sound is None:
+                raise InputError(f"{shader.path}: error: shader has no Sound pass (sound.glsl)")
+            problem = check_entry_point(sound)
+            if problem is not None:
+                raise CompileError([problem])
+            self.assembled = assemble(sound, shader.common)
+            self.program = self._keep(compile_program(self.ctx, self.assembled))
+            quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
+            self.vbo = self._keep(self.ctx.buffer(quad.tobytes()))
+            self.vao = self._keep(self.ctx.vertex_array(self.program, [(self.vbo, "2f", "pos")]))
+            self.tex = self._keep(self.ctx.texture((SOUND_BLOCK, SOUND_BLOCK), 4, dtype="f1"))
+            self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.tex]))
+        except BaseException:
+            self.close()
+            raise
+
+    def _keep(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    def block(self, index: int, inputs: FrameInputs) -> np.ndarray:
+        """Block ``index`` as (512*512, 4) bytes: sample k of the block is texel (k % 512, k // 512)."""
+        offset = index * SOUND_BLOCK * SOUND_BLOCK
+        pctx = PassContext(SOUND_BLOCK, SOUND_BLOCK, sample_offset=offset)
+        for name, value in values_for(PassKind.SOUND, inputs, pctx).items():
+            if name in self.program:
+                _write_uniform(self.program[name], value)
+        self.fbo.use()
+        self.ctx.viewport = (0, 0, SOUND_BLOCK, SOUND_BLOCK)
+        self.vao.render(self._gl_strip())
+        data = self.fbo.read(components=4, dtype="f1")
+        return np.frombuffer(data, np.uint8).reshape(SOUND_BLOCK * SOUND_BLOCK, 4)
+
+    @staticmethod
+    def _gl_strip() -> int:
+        import moderngl
+
+        return moderngl.TRIANGLE_STRIP
+
+    def close(self) -> None:
+        for obj in reversed(self._objects):
+            try:
+                obj.release()
+            except Exception:
+                pass
+        self._objects.clear()
+        if self._own_ctx and getattr(self, "ctx", None) is not None:
+            self.ctx.release()
+            self.ctx = None
+
+    def __enter__(self) -> "SoundRenderer":
         return self
 
     def __exit__(self, *exc: object) -> None:

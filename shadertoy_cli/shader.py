@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from shadertoy_cli.errors import InputError, ShaderNotFound
+from shadertoy_cli.manifest import Manifest, load_manifest
 from shadertoy_cli.passes import PASS_FILES, RENDER_ORDER, Pass, PassKind
 
 #: A shader file larger than this is refused (the site's editor would choke long before).
@@ -19,6 +20,8 @@ class Shader:
     passes: dict[str, Pass]
     path: str = "<string>"
     title: str | None = None
+    #: the folder's shadertoy.toml, when it has one (channel bindings are already in the passes)
+    manifest: Manifest | None = None
 
     @classmethod
     def from_code(cls, code: str, path: str = "<string>") -> "Shader":
@@ -72,10 +75,17 @@ def read_source(path: Path) -> str:
 def load_folder(folder: Path) -> Shader:
     """A shader folder: ``image.glsl`` and any of the other pass files beside it."""
     passes: dict[str, Pass] = {}
+    manifest = load_manifest(folder)
     for name, (kind, filename) in PASS_FILES.items():
         f = folder / filename
         if f.is_file():
-            passes[name] = Pass(name, kind, read_source(f), str(f))
+            channels = manifest.channels.get(name, (None,) * 4) if manifest else (None,) * 4
+            passes[name] = Pass(name, kind, read_source(f), str(f), channels)
+    if manifest:
+        for name in manifest.channels:
+            if name not in passes:
+                raise InputError(f"{folder / 'shadertoy.toml'}: error: binds channels of "
+                                 f"{name}, but there is no {PASS_FILES[name][1]}")
     if "Image" not in passes and "Sound" not in passes:
         raise ShaderNotFound(f"{folder}: error: no image.glsl in this folder")
     title = None
@@ -84,7 +94,9 @@ def load_folder(folder: Path) -> Shader:
         from shadertoy_cli.chapters import read_chapter_toml
 
         title = read_chapter_toml(toml).get("title")
-    return Shader(passes, str(folder), title)
+    if title is None and manifest:
+        title = manifest.meta.get("name")
+    return Shader(passes, str(folder), title, manifest)
 
 
 def load_shader(spec: str | Path) -> Shader:

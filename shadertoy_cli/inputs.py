@@ -1,0 +1,169 @@
+"""Channel inputs as pixel data: image files, cubemaps, volumes, the keyboard and scripted mouse.
+
+Pure numpy (files read with OpenImageIO); the renderer turns these arrays into GL textures.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from shadertoy_cli.errors import InputError
+from shadertoy_cli.manifest import KeyEvent, MouseEvent
+
+IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bmp", ".tga",
+                  ".webp", ".gif"}
+MAX_TEXTURE = 8192
+
+
+def read_rgba(path: str | Path) -> np.ndarray:
+    """An image file as (h, w, 4) RGBA, row 0 = top of the file; uint8 for 8-bit files, float32
+    otherwise. Grey becomes (g, g, g, 1), RGB gets alpha 1, as a browser decodes images."""
+    import OpenImageIO as oiio
+
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise InputError(f"{path}: error: cannot read image: {oiio.geterror().strip()}")
+    try:
+        spec = inp.spec()
+        if spec.width > MAX_TEXTURE or spec.height > MAX_TEXTURE:
+            raise InputError(f"{path}: error: image is {spec.width}x{spec.height}; at most "
+                             f"{MAX_TEXTURE} each side")
+        eight_bit = spec.format == oiio.UINT8
+        data = inp.read_image(0, 0, 0, spec.nchannels, oiio.UINT8 if eight_bit else oiio.FLOAT)
+        if data is None:
+            raise InputError(f"{path}: error: cannot read image: {inp.geterror().strip()}")
+    finally:
+        inp.close()
+    a = np.asarray(data).reshape(spec.height, spec.width, spec.nchannels)
+    one = 255 if eight_bit else 1.0
+    c = a.shape[2]
+    if c == 1:
+        a = np.concatenate([a, a, a, np.full_like(a, one)], axis=2)
+    elif c == 2:
+        a = np.concatenate([a[..., :1]] * 3 + [a[..., 1:2]], axis=2)
+    elif c == 3:
+        a = np.concatenate([a, np.full_like(a[..., :1], one)], axis=2)
+    elif c > 4:
+        a = a[..., :4]
+    return np.ascontiguousarray(a)
+
+
+def cubemap_faces(source: str | Path) -> list[np.ndarray]:
+    """Six faces in GL's (and the site's) order +X, -X, +Y, -Y, +Z, -Z, rows top-first.
+
+    ``source`` is a folder of six images (sorted by name: the site's ``<hash>.jpg``,
+    ``<hash>_1.jpg`` ... ``<hash>_5.jpg`` sort into that order) or one horizontal-cross image
+    (4x3 faces: +Y on top, then -X +Z +X -Z, -Y below)."""
+    p = Path(source)
+    if p.is_dir():
+        files = sorted((f for f in p.iterdir() if f.suffix.lower() in IMAGE_SUFFIXES),
+                       key=lambda f: (len(f.stem), f.name))
+        if len(files) != 6:
+            raise InputError(f"{p}: error: a cubemap folder needs exactly six images, found "
+                             f"{len(files)}")
+        faces = [read_rgba(f) for f in files]
+    elif p.is_file():
+        cross = read_rgba(p)
+        h, w = cross.shape[:2]
+        if w * 3 != h * 4:
+            raise InputError(f"{p}: error: a cubemap cross must be 4:3 (got {w}x{h})")
+        n = w // 4
+        cell = {  # (row, column) of each face in a horizontal cross
+            "+X": (1, 2), "-X": (1, 0), "+Y": (0, 1), "-Y": (2, 1), "+Z": (1, 1), "-Z": (1, 3)}
+        faces = [cross[r * n:(r + 1) * n, c * n:(c + 1) * n] for r, c in cell.values()]
+    else:
+        raise InputError(f"{p}: error: no such cubemap (a folder of six images or a cross image)")
+    shape = faces[0].shape
+    if shape[0] != shape[1] or any(f.shape != shape for f in faces):
+        raise InputError(f"{p}: error: cubemap faces must be square and all the same size")
+    return [np.ascontiguousarray(f) for f in faces]
+
+
+def read_volume(path: str | Path) -> np.ndarray:
+    """A volume in the site's binary format: 'BIN\\0', uint32 x, y, z, uint8 channels,
+    uint8 layout, uint16 format (0 = uint8, 10 = float32), then the voxels. Returns
+    (z, y, x, channels)."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise InputError(f"{p}: error: cannot read: {e.strerror or e}") from None
+    if len(data) < 20 or data[:4] != b"BIN\0":
+        raise InputError(f"{p}: error: not a volume in the site's binary format")
+    x, y, z, ch, _layout, fmt = struct.unpack_from("<IIIBBH", data, 4)
+    dtype = {0: np.uint8, 10: np.float32}.get(fmt)
+    if dtype is None or not 1 <= ch <= 4 or max(x, y, z) > 1024:
+        raise InputError(f"{p}: error: unsupported volume ({x}x{y}x{z}, {ch} channels, "
+                         f"format {fmt})")
+    count = x * y * z * ch
+    body = np.frombuffer(data, dtype=dtype, count=count, offset=20) if \
+        len(data) >= 20 + count * np.dtype(dtype).itemsize else None
+    if body is None:
+        raise InputError(f"{p}: error: volume file is truncated")
+    return body.reshape(z, y, x, ch)
+
+
+def write_volume(path: str | Path, voxels: np.ndarray) -> None:
+    """Write (z, y, x, channels) uint8 or float32 voxels in the site's binary format."""
+    z, y, x, ch = voxels.shape
+    fmt = 0 if voxels.dtype == np.uint8 else 10
+    header = b"BIN\0" + struct.pack("<IIIBBH", x, y, z, ch, 0, fmt)
+    Path(path).write_bytes(header + np.ascontiguousarray(voxels).tobytes())
+
+
+# --- scripted interaction ---------------------------------------------------------------------
+
+def mouse_at(events: list[MouseEvent], frame: int) -> tuple[float, float, float, float]:
+    """iMouse on ``frame`` from a scripted path, with the site's signs: xy follows the pointer
+    while the button is held; zw is where it was pressed; z > 0 while held and negated on
+    release; w > 0 only on the frame of the press."""
+    x = y = cx = cy = 0.0
+    down = False
+    press_frame = -1
+    for ev in events:
+        if ev.frame > frame:
+            break
+        if ev.down:
+            if not down:
+                cx, cy, press_frame = ev.x, ev.y, ev.frame
+            x, y, down = ev.x, ev.y, True
+        else:
+            down = False
+    if press_frame < 0:
+        return (0.0, 0.0, 0.0, 0.0)
+    z = cx if down else -abs(cx)
+    w = cy if (down and press_frame == frame) else -abs(cy)
+    return (x, y, z, w)
+
+
+@dataclass(frozen=True)
+class KeyboardState:
+    down: bytes  # 256 bytes: 255 = held
+    pressed: bytes  # went down on this frame
+    toggled: bytes
+
+    def texture(self) -> bytes:
+        """The site's 256x3 keyboard texture, row 0 = down, 1 = pressed, 2 = toggled."""
+        return self.down + self.pressed + self.toggled
+
+
+def keyboard_at(events: list[KeyEvent], frame: int) -> KeyboardState:
+    down = bytearray(256)
+    pressed = bytearray(256)
+    toggled = bytearray(256)
+    for ev in events:
+        if ev.frame > frame:
+            break
+        if ev.down:
+            if not down[ev.keycode]:
+                toggled[ev.keycode] ^= 255
+                if ev.frame == frame:
+                    pressed[ev.keycode] = 255
+            down[ev.keycode] = 255
+        else:
+            down[ev.keycode] = 0
+    return KeyboardState(bytes(down), bytes(pressed), bytes(toggled))

@@ -1,0 +1,52 @@
+"""The Sound pass's output as audio: decoding the site's 16-bit packing, writing WAV.
+
+The GL side (``renderer.SoundRenderer``) draws ``mainSound`` into 512x512 RGBA8 blocks; texel k
+of a block holds sample k as (L.lo, L.hi, R.lo, R.hi) with ``q = floor((0.5 + 0.5*v) * 65536)``.
+"""
+
+from __future__ import annotations
+
+import math
+import wave
+from typing import Iterable
+
+import numpy as np
+
+from shadertoy_cli.output import atomic_path
+
+SAMPLE_RATE = 44100
+BLOCK_SAMPLES = 512 * 512
+#: the length of the site's WAV export, in seconds
+DEFAULT_DURATION = 60.0
+
+
+def blocks_for(duration: float, rate: int = SAMPLE_RATE) -> tuple[int, int]:
+    """(number of blocks to render, number of samples to keep) for ``duration`` seconds."""
+    samples = int(round(duration * rate))
+    return max(1, math.ceil(samples / BLOCK_SAMPLES)), samples
+
+
+def decode_block(block: np.ndarray) -> np.ndarray:
+    """(n, 4) uint8 texels -> (n, 2) int16 stereo samples. q in 0..65535 maps to q - 32768,
+    so v = -1 gives -32768 and v = 0 gives 0 (the value 65536 of v = 1 saturates at 32767)."""
+    b = block.astype(np.int32)
+    left = b[:, 0] + 256 * b[:, 1]
+    right = b[:, 2] + 256 * b[:, 3]
+    return (np.stack([left, right], axis=1) - 32768).astype(np.int16)
+
+
+def write_wav(path: str, blocks: Iterable[np.ndarray], samples: int,
+              rate: int = SAMPLE_RATE) -> None:
+    """16-bit stereo WAV of the first ``samples`` samples of the decoded blocks, atomically."""
+    with atomic_path(path) as tmp:
+        with wave.open(tmp, "wb") as w:
+            w.setnchannels(2)
+            w.setsampwidth(2)
+            w.setframerate(rate)
+            left = samples
+            for block in blocks:
+                pcm = decode_block(block)[:left]
+                w.writeframes(pcm.astype("<i2").tobytes())
+                left -= len(pcm)
+                if left <= 0:
+                    break
