@@ -394,10 +394,12 @@ def site_checks(pass_: Pass, shader: Shader | None = None, *,
 
     # ST010: identifiers WebGL reserves (glslang only warns about "__")
     if "__" in a.statements or "webgl_" in a.statements:
+        seen_names: set[str] = set()
         for m in _RESERVED_ID_RE.finditer(a.statements):
             n = m.group()
-            if n in a.macros or n in _PREDEFINED:
+            if n in a.macros or n in _PREDEFINED or n in seen_names:
                 continue
+            seen_names.add(n)  # once, where it is first declared (as ANGLE reports it)
             why = ("identifiers containing `__` are reserved in WebGL" if "__" in n else
                    "identifiers starting with `webgl_` are reserved in WebGL")
             out.append(a.diag(m.start(), "error", f"`{n}`: {why} and the site rejects them; "
@@ -408,6 +410,8 @@ def site_checks(pass_: Pass, shader: Shader | None = None, *,
 
 def has_manifest(shader: Shader) -> bool:
     """Whether the shader came from a folder with a ``shadertoy.toml`` (its channel bindings)."""
+    if getattr(shader, "manifest", None) is not None:
+        return True
     p = Path(shader.path)
     return p.is_dir() and (p / MANIFEST).is_file()
 

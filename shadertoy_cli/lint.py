@@ -271,7 +271,10 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
                                   None, src))
             continue
         text, tok = _readable(msg.text)
-        if msg.token:
+        if msg.token.startswith("non-constant global initializer"):
+            text, tok = ("a global variable's initialiser must be a constant expression in "
+                         "GLSL ES 3.00: assign it inside a function instead"), "="
+        elif msg.token:
             text = f"'{msg.token}': {text}"
         path, line, _ = unit.assembled.locate(msg.line or 0)
         if line is None:
@@ -292,9 +295,12 @@ def _merge(site: list[Diagnostic], compiled: list[Diagnostic]) -> list[Diagnosti
     failed = {d.path for d in site if d.severity == "error"}
     out: list[Diagnostic] = []
     seen: set[tuple] = set()
+    reserved = {d.path for d in site if d.code == "ST010"}
     for d in site + compiled:
         if d.code is None and ((d.path, d.line) in lines or (d.line is None and d.path in failed)):
             continue
+        if d.code is None and d.path in reserved and 'underscores ("__")' in d.message:
+            continue  # glslang's warning at every use of a name ST010 reported once
         key = (d.path, d.line, d.column, d.severity, d.message)
         if key in seen:
             continue

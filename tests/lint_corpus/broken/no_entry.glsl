@@ -1,0 +1,2 @@
+// A pass without mainImage
+vec3 palette(float t) { return vec3(t); }

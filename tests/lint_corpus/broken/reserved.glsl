@@ -1,0 +1,5 @@
+void st_assert(bool cond) { }
+void mainImage(out vec4 fragColor, in vec2 fragCoord)
+{
+    fragColor = vec4(1.0);
+}
