@@ -60,12 +60,12 @@ def test_mismatch_fails_with_one_line_per_frame_and_pictures(scene, monkeypatch)
     r = run("golden", "check", "sphere")
     assert r.exit_code == 1
     assert r.stdout.splitlines() == [
-        "sphere/golden/sphere_t0.5.png: error: sphere t=0.5: rmse 6.974 > 1.500; "
-        "differing pixels (> 2/255) 2.58% > 0.5%",
-        "sphere/golden/sphere_t1.png: error: sphere t=1: rmse 7.451 > 1.500; "
-        "differing pixels (> 2/255) 2.38% > 0.5%",
-        "sphere/golden/sphere-mouse_f30.png: error: sphere-mouse frame 30: rmse 7.344 > 1.500; "
-        "differing pixels (> 2/255) 2.67% > 0.5%",
+        "sphere/golden/sphere_t0.5.png: error: sphere t=0.5: rmse 9.188 > 1.500; "
+        "differing pixels (> 2/255) 4.01% > 0.5%",
+        "sphere/golden/sphere_t1.png: error: sphere t=1: rmse 7.564 > 1.500; "
+        "differing pixels (> 2/255) 2.4% > 0.5%",
+        "sphere/golden/sphere-mouse_f30.png: error: sphere-mouse frame 30: rmse 7.449 > 1.500; "
+        "differing pixels (> 2/255) 2.76% > 0.5%",
     ]
     assert r.stderr == "3 of 3 frames failed; pictures and report in golden-results/report.md\n"
     res = Path("golden-results/sphere")
@@ -77,8 +77,8 @@ def test_mismatch_fails_with_one_line_per_frame_and_pictures(scene, monkeypatch)
     assert output.read_image(res / "sphere_t1.triptych.png").shape == (344, 1472, 3)
     report = Path("golden-results/report.md").read_text()
     assert report.startswith("### Golden frames: 3 of 3 failed\n")
-    assert ("| sphere | t=1 | **FAIL** | 144 | 7.451 / 1.500 **over** | "
-            "2.38% / 0.5% **over** (> 2/255) | 0.0195 / 0.0300 |") in report
+    assert ("| sphere | t=1 | **FAIL** | 144 | 7.564 / 1.500 **over** | "
+            "2.4% / 0.5% **over** (> 2/255) | 0.0200 / 0.0300 |") in report
     assert "- triptych: `golden-results/sphere/sphere_t1.triptych.png`" in report
     assert "![sphere t=1](sphere/sphere_t1.triptych.png)" in report
     assert summary.read_text() == report + "\n"
@@ -147,7 +147,7 @@ def test_shader_that_fails_to_compile_fails_the_check(scene):
     edit(scene / "sphere.glsl", "float sphere =", "float sphere = undefinedThing +")
     r = run("golden", "check", "sphere", "--only", "sphere")
     assert r.exit_code == 1
-    assert r.stdout.splitlines()[0] == ("sphere/sphere.glsl:9:20: error: `undefinedThing' "
+    assert r.stdout.splitlines()[0] == ("sphere/sphere.glsl:10:20: error: `undefinedThing' "
                                         "undeclared (rendering sphere t=0.5)")
 
 
@@ -160,8 +160,8 @@ def test_update_reports_added_changed_and_same(scene):
     assert r.exit_code == 0
     assert r.stdout == (
         "added    sphere/golden/sphere_t0.5.png\n"
-        "changed  sphere/golden/sphere-mouse_f30.png: max_abs 145, rmse 26.524, differing "
-        "pixels 22.9%, flip_mean 0.1586\n")
+        "changed  sphere/golden/sphere-mouse_f30.png: max_abs 146, rmse 26.612, differing "
+        "pixels 23.1%, flip_mean 0.1596\n")
     assert r.stderr == "1 added, 1 changed, 0 kept, 1 unchanged\n"
     assert run("golden", "check", "sphere").exit_code == 0
     meta = json.loads((scene / "golden/sphere-mouse_f30.json").read_text())

@@ -5,7 +5,8 @@
 #define SPHERE_COLOUR vec3(0.9, 0.3, 0.2)
 
 float sceneSDF(vec3 p) {
-    vec3 c = vec3(sin(iTime * 1.5) * 1.2, 1.0, -5.0);
+    // circles at a steady speed, so every frame differs from the next
+    vec3 c = vec3(sin(iTime * 1.5) * 1.2, 1.0, -5.0 + cos(iTime * 1.5) * 1.2);
     float sphere = length(p - c) - RADIUS;
     return min(sphere, p.y);
 }
