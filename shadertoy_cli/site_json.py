@@ -325,7 +325,7 @@ def _pass_name(c: _Checker, rp: dict, where: str) -> str:
 
 
 def _buffer_of_id(oid: Any) -> str | None:
-    if isinstance(oid, bool):
+    if isinstance(oid, bool) or not isinstance(oid, (int, str)):
         return None
     if isinstance(oid, str) and oid.isdigit():
         oid = int(oid)
@@ -494,7 +494,11 @@ def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
             old = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".old",
                                         dir=dest.parent))
             os.replace(dest, old)
-            os.replace(tmp, dest)
+            try:
+                os.replace(tmp, dest)
+            except OSError:
+                os.replace(old, dest)  # put the old folder back
+                raise
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(tmp, dest)  # onto a missing or empty directory
@@ -541,8 +545,11 @@ def _input_json(ch: ChannelInput, channel: int) -> dict[str, Any]:
     else:
         p = Path(ch.source)
         if ch.kind is InputKind.CUBEMAP and p.is_dir():
-            faces = sorted(f.name for f in p.iterdir() if f.is_file())
-            p = p / (faces[0] if faces else p.name)
+            # the first face in the loader's order (inputs.cubemap_faces): the site's
+            # <hash>.jpg, whose siblings <hash>_1.jpg ... <hash>_5.jpg the site derives from it
+            faces = sorted((f for f in p.iterdir() if f.is_file() and not f.name.startswith(".")),
+                           key=lambda f: (len(f.stem), f.name))
+            p = faces[0] if faces else p / p.name
         iid, src, ctype = None, f"/media/a/{p.name}", ch.kind.value
     return {"id": iid, "src": src, "ctype": ctype, "channel": channel,
             "sampler": _sampler_json(ch.sampler), "published": 1}

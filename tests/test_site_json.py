@@ -192,8 +192,11 @@ def test_round_trip_json_folder_json_keeps_code_names_bindings_samplers(name, tm
     assert (r.exit_code, r.output) == (0, f"{out}\n")
     exported = json.loads(out.read_text(encoding="utf-8"))
     assert normalise(exported) == normalise(fixture(name))
-    # and the export imports again to the very same folder
-    assert run("import", str(out), str(tmp_path / "b"), "--media", str(MEDIA)).exit_code == 0
+    # and the export imports again to the very same folder, taking the media from the first
+    media = tmp_path / "a" / "media"
+    r = run("import", str(out), str(tmp_path / "b"), *(["--media", str(media)] if
+                                                       media.is_dir() else []))
+    assert r.exit_code == 0, r.output
     assert folder_files(tmp_path / "b") == folder_files(tmp_path / "a")
 
 
@@ -531,6 +534,12 @@ HOSTILE = [
         id=7, src="/media/a/x.png"),
      "renderpass[0].inputs[0]: a buffer input whose id (257-260, 4dXGR8 ...) or src "
      "(/media/previz/buffer00.png ...) names no buffer"),
+    ("buffer input id an object", lambda d: _mp(d)["renderpass"][0]["inputs"][0].update(
+        id={"x": 1}, src=""),
+     "renderpass[0].inputs[0]: a buffer input whose id (257-260, 4dXGR8 ...) or src "
+     "(/media/previz/buffer00.png ...) names no buffer"),
+    ("src a number", lambda d: _mp(d)["renderpass"][1]["inputs"][1].update(src=5),
+     "renderpass[1].inputs[1].src: must be a string, not an integer"),
     ("NUL in code", lambda d: _mp(d)["renderpass"][0].update(code="void main\u0000"),
      "renderpass[0].code: contains a NUL character"),
     ("lone surrogate in code", lambda d: _mp(d)["renderpass"][0].update(code="// \ud800\n"),
@@ -601,3 +610,39 @@ def test_commands_have_help():
         r = run(cmd, "--help")
         assert r.exit_code == 0 and "Usage: cli " + cmd in r.output
 
+
+
+def test_a_failure_while_writing_leaves_nothing_behind(tmp_path, monkeypatch):
+    from shadertoy_cli import site_json
+
+    def broken(*a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(site_json.shutil, "copyfile", broken)
+    dest = tmp_path / "o"
+    r = run("import", str(FIXTURES / "multipass_api.json"), str(dest), "--media", str(MEDIA))
+    assert (r.exit_code, r.output) == (1, f"{dest}: error: cannot write: No space left on "
+                                          "device\n")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_force_puts_the_old_folder_back_when_the_swap_fails(tmp_path, monkeypatch):
+    from shadertoy_cli import site_json
+
+    dest = tmp_path / "o"
+    dest.mkdir()
+    (dest / "mine.txt").write_text("keep")
+    real = site_json.os.replace
+    calls = []
+
+    def flaky(a, b):
+        calls.append((a, b))
+        if len(calls) == 2:
+            raise OSError(5, "Input/output error")
+        return real(a, b)
+
+    monkeypatch.setattr(site_json.os, "replace", flaky)
+    r = run("import", str(FIXTURES / "sound_media.json"), str(dest), "--force")
+    assert (r.exit_code, r.output) == (1, f"{dest}: error: cannot write: Input/output error\n")
+    assert sorted(p.name for p in dest.iterdir()) == ["mine.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
