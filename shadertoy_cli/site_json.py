@@ -155,11 +155,24 @@ def read_json(path: str | os.PathLike[str]) -> Any:
     except UnicodeDecodeError as e:
         raise InputError(f"{p}: error: invalid UTF-8 at byte {e.start}") from None
     try:
-        return json.loads(text)
+        return json.loads(text, parse_int=_parse_int)
     except json.JSONDecodeError as e:
         raise InputError(f"{p}:{e.lineno}:{e.colno}: error: invalid JSON: {e.msg}") from None
+    except _LongNumber as e:
+        raise InputError(f"{p}: error: invalid JSON: an integer of {e.args[0]} digits") from None
     except RecursionError:
         raise InputError(f"{p}: error: invalid JSON: nested too deeply") from None
+
+
+class _LongNumber(ValueError):
+    pass
+
+
+def _parse_int(s: str) -> int:
+    """JSON integers up to 30 digits (Python refuses to parse very long ones at all)."""
+    if len(s) > 30:
+        raise _LongNumber(len(s.lstrip("-")))
+    return int(s)
 
 
 def select_shader(data: Any, origin: str, shader_id: str | None = None) -> dict:
