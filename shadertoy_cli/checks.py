@@ -165,6 +165,8 @@ class Analysis:
     def __init__(self, pass_: Pass):
         self.pass_ = pass_
         self.code = pass_.code
+        #: offset of the name of each function's first definition (filled by ``functions``)
+        self.definitions: dict[str, int] = {}
 
     @cached_property
     def blanked(self) -> str:
@@ -211,13 +213,15 @@ class Analysis:
         out: dict[str, list[tuple[int, int]]] = {}
         flat = self.top_flat
         for a, b in self.body_spans:
-            head = flat[max(0, a - 400):a - 1].rstrip()
+            lo = max(0, a - 400)
+            head = flat[lo:a - 1].rstrip()
             if not head.endswith(")"):
                 continue
-            head = head[:head.rfind("(")].rstrip()[-80:]
-            m = _TRAILING_IDENT_RE.search(head)
+            head = head[:head.rfind("(")].rstrip()
+            m = _TRAILING_IDENT_RE.search(head[-80:])
             if m:
                 out.setdefault(m.group(), []).append((a, b))
+                self.definitions.setdefault(m.group(), lo + len(head) - len(m.group()))
         return out
 
     @cached_property

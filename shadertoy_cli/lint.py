@@ -183,6 +183,10 @@ _TOKEN_NAMES = {
     "LEFT_ANGLE": "'<'", "RIGHT_ANGLE": "'>'", "VERTICAL_BAR": "'|'", "AMPERSAND": "'&'",
     "CARET": "'^'", "TILDE": "'~'", "INC_OP": "'++'", "DEC_OP": "'--'",
 }
+#: glslang names some operators by words in its messages
+_OPERATORS = {"assign": "=", "add": "+", "subtract": "-", "multiply": "*", "divide": "/",
+              "add assign": "+=", "subtract assign": "-=", "multiply assign": "*=",
+              "divide assign": "/=", "comma": ","}
 _CHARS = {"';'": ";", "','": ",", "':'": ":", "'.'": ".", "'='": "=", "'('": "(", "')'": ")",
           "'{'": "{", "'}'": "}", "'['": "[", "']'": "]"}
 
@@ -238,7 +242,7 @@ def _link_place(unit: _Unit, text: str) -> tuple[str, int | None, int | None, st
     want_def = "Recursion" in text
     for a in unit.analyses:
         if want_def and name in a.functions:
-            off = a.top_flat.rfind(name, 0, a.functions[name][0][0])
+            off = a.definitions[name]
         else:
             if name not in a.prototypes:
                 continue
@@ -275,14 +279,16 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
             text, tok = ("a global variable's initialiser must be a constant expression in "
                          "GLSL ES 3.00: assign it inside a function instead"), "="
         elif msg.token:
-            text = f"'{msg.token}': {text}"
+            token = _OPERATORS.get(msg.token, msg.token)
+            tok = tok or token
+            text = f"'{token}': {text}"
         path, line, _ = unit.assembled.locate(msg.line or 0)
         if line is None:
             out.append(Diagnostic(unit.pass_.path, None, None, msg.severity,
                                   f"in the site's code around the {unit.pass_.name} pass: {text}"))
             continue
         src = unit.assembled.user_source_line(path, line)
-        out.append(Diagnostic(path, line, _column(src, tok or msg.token or None), msg.severity,
+        out.append(Diagnostic(path, line, _column(src, tok), msg.severity,
                               text, None, src))
     return out
 
@@ -291,7 +297,7 @@ def _merge(site: list[Diagnostic], compiled: list[Diagnostic]) -> list[Diagnosti
     """Site checks first; a compiler message on a line a check already explains is dropped,
     and so are line-less ones of a file with a check error (e.g. the wrapper's call of a
     mis-declared mainImage). Repeats (Common's errors in every pass) are dropped."""
-    lines = {(d.path, d.line) for d in site}
+    lines = {(d.path, d.line) for d in site if d.severity == "error"}
     failed = {d.path for d in site if d.severity == "error"}
     out: list[Diagnostic] = []
     seen: set[tuple] = set()
@@ -322,7 +328,9 @@ def _display_path(path: str, cwd: str) -> str:
 
 def _sorted(shader: Shader, diags: list[Diagnostic]) -> list[Diagnostic]:
     order = {p.path: i for i, p in enumerate(shader.passes.values())}
-    return sorted(diags, key=lambda d: (order.get(d.path, -1), d.line or 0, d.column or 0))
+    # stable: within a line, checks (by column) and then the compiler's messages in its order
+    # (its first message is the cause, the next ones often follow from it)
+    return sorted(diags, key=lambda d: (order.get(d.path, -1), d.line or 0))
 
 
 def lint_shaders(shaders: Sequence[Shader], *, jobs: int | None = None,
