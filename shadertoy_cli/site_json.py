@@ -116,8 +116,9 @@ class _Checker:
             raise self.fail(path, f"must be {want}, not {_jtype(v)}")
         return v
 
-    def text(self, v: str, path: str) -> str:
-        """A string that becomes file content: valid UTF-8, no NUL, at most 1 MiB."""
+    def text(self, v: str, path: str, *, meta: bool = False) -> str:
+        """A string that becomes file content: valid UTF-8, at most 1 MiB, no NUL (in
+        metadata control characters are removed instead, see ``_clean_meta``)."""
         try:
             size = len(v.encode("utf-8"))
         except UnicodeEncodeError:
@@ -126,7 +127,7 @@ class _Checker:
         if size > MAX_SOURCE_BYTES:
             raise self.fail(path, f"is {size} bytes; a pass's code is at most "
                             f"{MAX_SOURCE_BYTES} bytes")
-        if "\0" in v:
+        if "\0" in v and not meta:
             raise self.fail(path, "contains a NUL character")
         return v
 
@@ -240,14 +241,14 @@ def parse_shader(shader: dict, origin: str) -> SiteShader:
                           ("description", "description"), ("id", "id")):
         v = c.get(info, key, "info", str, required=False)
         if v is not None:
-            c.text(v, f"info.{key}")
+            c.text(v, f"info.{key}", meta=True)
             out.meta[meta_key] = _clean_meta(v)
     tags = c.get(info, "tags", "info", list, required=False)
     if tags is not None:
         for i, t in enumerate(tags):
             if not isinstance(t, str):
                 raise c.fail(f"info.tags[{i}]", f"must be a string, not {_jtype(t)}")
-            c.text(t, f"info.tags[{i}]")
+            c.text(t, f"info.tags[{i}]", meta=True)
         out.meta["tags"] = [_clean_meta(t) for t in tags]
 
     passes = c.get(shader, "renderpass", "", list)

@@ -338,7 +338,7 @@ def test_buffers_found_by_output_id_name_or_src(tmp_path):
 def test_metadata_is_cleaned_for_toml_and_survives(tmp_path):
     s = fixture("sound_media")
     s["Shader"]["info"]["name"] = 'Quotes " and \\ back\x01slash\r\n\u202e'
-    s["Shader"]["info"]["description"] = "tab\there\x7f\nline"
+    s["Shader"]["info"]["description"] = "tab\there\x7f\nline\x00"
     r = run("import", write_json(tmp_path, s), str(tmp_path / "o"))
     assert r.exit_code == 0, r.output
     man = load_manifest(tmp_path / "o")
