@@ -72,23 +72,13 @@ class Validator:
                 with open(os.path.join(tmp, name), "w", encoding="utf-8") as f:
                     f.write(u.source)
                 names.append(name)
-            batched = [i for i, u in enumerate(units) if not u.link]
-            tasks: list[tuple[list[int], bool]] = [([i], True) for i, u in enumerate(units)
-                                                   if u.link]
             jobs = max(1, jobs)
-            if batched:
-                # balance the batches by source size
-                groups: list[list[int]] = [[] for _ in range(min(jobs, len(batched)))]
-                sizes = [0] * len(groups)
-                for i in sorted(batched, key=lambda k: -len(units[k].source)):
-                    g = sizes.index(min(sizes))
-                    groups[g].append(i)
-                    sizes[g] += len(units[i].source) + 2000
-                tasks = [(sorted(g), False) for g in groups] + tasks
+            tasks = _schedule([len(u.source) for u in units], [u.link for u in units], jobs)
 
             def work(task: tuple[list[int], bool]) -> None:
                 idx, link = task
-                out = self._invoke([names[i] for i in idx], link, tmp)
+                mode = "ast" if link else "compile"
+                out = self._invoke([names[i] for i in idx], mode, tmp)
                 for i in idx:
                     if names[i] in out:
                         results[i] = out[names[i]]
@@ -96,7 +86,11 @@ class Validator:
                     # the batch died part-way (a crash): redo what is missing one by one
                     for i in idx:
                         if results[i] is None:
-                            results[i] = self._invoke([names[i]], link, tmp).get(names[i])
+                            results[i] = self._invoke([names[i]], mode, tmp).get(names[i])
+                for i in idx:
+                    r = results[i]
+                    if link and r is not None and any(m.link for m in r):
+                        results[i] = self._invoke([names[i]], "link", tmp).get(names[i])
 
             if len(tasks) == 1 or jobs == 1:
                 for t in tasks:
@@ -112,8 +106,11 @@ class Validator:
             final.append(r)
         return final
 
-    def _invoke(self, names: list[str], link: bool, cwd: str) -> dict[str, list[Message]]:
-        cmd = [self.path] + (["-l"] if link else []) + names
+    def _invoke(self, names: list[str], mode: str, cwd: str) -> dict[str, list[Message]]:
+        """Run glslang on ``names``: ``compile``, ``link`` (one file) or ``ast`` (compile, and
+        judge from the printed AST whether linking could fail: a ``link`` message if so)."""
+        flag = {"compile": [], "link": ["-l"], "ast": ["-i"]}[mode]
+        cmd = [self.path] + flag + names
         try:
             proc = subprocess.run(cmd, cwd=cwd, capture_output=True, timeout=TIMEOUT)
         except subprocess.TimeoutExpired:
@@ -124,6 +121,12 @@ class Validator:
                                        ) from None
         text = proc.stdout.decode("utf-8", "replace") + proc.stderr.decode("utf-8", "replace")
         out = parse_output(text, names)
+        if mode == "ast":
+            for name, lines in split_output(text, names).items():
+                problem = link_problem(lines)
+                msgs = out.get(name, [])
+                if problem and not any(m.severity == "error" for m in msgs):
+                    out[name] = msgs + [Message("error", None, "", problem, link=True)]
         if proc.returncode < 0:
             # killed by a signal: the last file reported is the one it died on, and those
             # after it were never compiled
@@ -139,6 +142,108 @@ _MSG_RE = re.compile(r"^(ERROR|WARNING): (?:[^:\s]+|\d+):(\d+): '(.*?)' : (.*)$"
 _LINK_RE = re.compile(r"^(ERROR|WARNING): Linking fragment stage: (.*)$")
 _SKIP_RE = re.compile(r"^(ERROR|WARNING): \d+ compilation errors?\.|^(ERROR|WARNING): "
                       r"\S+:\d+: '' : compilation terminated")
+
+
+#: A process's start-up (glslang builds its built-in symbol tables), in bytes of source that
+#: cost as much to compile
+_STARTUP_COST = 60_000
+
+
+def _schedule(sizes: list[int], link: list[bool], jobs: int) -> list[tuple[list[int], bool]]:
+    """Batches of unit indexes, (indexes, ast) each, for ``jobs`` processes at a time.
+
+    Units needing the link checks go in as few ``-i`` batches as their size warrants; the
+    others fill ``jobs`` batches, the smaller ones where an ``-i`` batch will run after them."""
+    total = sum(sizes) or 1
+    ast = [i for i in range(len(sizes)) if link[i]]
+    plain = [i for i in range(len(sizes)) if not link[i]]
+    loads = [0] * jobs
+    tasks: list[tuple[list[int], bool]] = []
+    for idx, is_ast in ((ast, True), (plain, False)):
+        if not idx:
+            continue
+        share = sum(sizes[i] for i in idx) / total
+        n = len(loads) if not is_ast else max(1, min(len(idx), round(jobs * share)))
+        groups: list[list[int]] = [[] for _ in range(n)]
+        # each group runs on the least loaded of the jobs' slots
+        slots = sorted(range(jobs), key=lambda k: loads[k])[:n]
+        for k in slots:
+            loads[k] += _STARTUP_COST
+        for i in sorted(idx, key=lambda k: -sizes[k]):
+            g = min(range(n), key=lambda k: loads[slots[k]])
+            groups[g].append(i)
+            loads[slots[g]] += sizes[i]
+        tasks += [(sorted(g), is_ast) for g in groups if g]
+    # plain batches first: the pool starts them at once; -i batches follow on the freed slots
+    return sorted(tasks, key=lambda t: t[1])
+
+
+def split_output(text: str, names: Sequence[str]) -> dict[str, list[str]]:
+    """glslang's stdout as each file's lines."""
+    wanted = set(names)
+    out: dict[str, list[str]] = {}
+    current: list[str] | None = None
+    for raw in text.splitlines():
+        if raw.rstrip() in wanted:
+            current = out.setdefault(raw.rstrip(), [])
+        elif current is not None:
+            current.append(raw)
+    return out
+
+
+def link_problem(ast_lines: Sequence[str]) -> str | None:
+    """From glslang's printed AST (``-i``) of one compiled source: what its link stage would
+    reject (a reachable call without a body, a cycle in the call graph, several outputs
+    without locations), in glslang's words; None when nothing. A hint only: the caller links
+    for real to get glslang's own verdict."""
+    calls: dict[str, set[str]] = {}
+    current: set[str] | None = None
+    outputs: list[str] = []
+    in_linker = False
+    for line in ast_lines:
+        if "Function Definition: " in line:
+            name = line.split("Function Definition: ", 1)[1]
+            current = calls.setdefault(name[:name.find(" (")], set())
+        elif "Function Call: " in line:
+            name = line.split("Function Call: ", 1)[1]
+            if current is not None:
+                current.add(name[:name.find(" (")])
+        elif "Linker Objects" in line:
+            in_linker = True
+        elif in_linker and " out " in line:
+            outputs.append(line)
+    if len(outputs) > 1 and any("location=" not in o for o in outputs):
+        return "when more than one fragment shader output, all must have location qualifiers"
+    seen: set[str] = set()
+    stack = ["main("]
+    while stack:
+        f = stack.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        if f not in calls:
+            return f"No function definition (body) found: {f}"
+        stack.extend(calls[f])
+    state: dict[str, int] = {}
+
+    def cycle(n: str) -> str | None:
+        state[n] = 1
+        for m in calls.get(n, ()):
+            if state.get(m) == 1:
+                return f"Recursion detected: {n} calling {m}"
+            if m not in state:
+                c = cycle(m)
+                if c:
+                    return c
+        state[n] = 2
+        return None
+
+    for n in list(calls):
+        if n not in state:
+            c = cycle(n)
+            if c:
+                return c
+    return None
 
 
 def parse_output(text: str, names: Sequence[str]) -> dict[str, list[Message]]:
