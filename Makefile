@@ -35,7 +35,7 @@ bench: setup
 	@$(PY) bench/bench.py
 
 sheet: setup
-	@$(VENV)/bin/shadertoy chapters sheet -o docs/gallery.png
+	@$(VENV)/bin/shadertoy chapters sheet -o docs/gallery.jpg --size 256x144
 
 lint: setup
 	@$(VENV)/bin/shadertoy lint chapters shaders

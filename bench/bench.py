@@ -1,8 +1,9 @@
 """`make bench`: speed as ratios measured in one run (the machines are shared and noisy).
 
 1. Encoding overlap: a 60-frame GIF and a 60-frame PNG sequence against the pure draw time of
-   the same frames, for a draw-heavy shader (shaders/marcher.glsl) and a trivial one
-   (shaders/plasma.glsl). The bar for the draw-heavy one is 1.5x.
+   the same frames, for a draw-heavy shader (shaders/marcher.glsl), a trivial one
+   (shaders/plasma.glsl) and a two-buffer one (shaders/blur). The bar is 1.5x for the
+   draw-heavy shader and for the two-buffer GIF.
 2. Start-up: the whole process of a single-frame PNG render against `python -c "import moderngl"`.
 3. Per-stage costs: context, compile, draw, readback, encode.
 4. The GIF encoder, chosen by measurement: speed, file size, and banding on a gradient.
@@ -71,8 +72,9 @@ def sequence_job(shader, frames, pattern) -> float:
 
 def bench_overlap(tmp: Path) -> dict:
     results = {}
-    for name in ("marcher", "plasma"):
-        shader = load_shader(ROOT / "shaders" / f"{name}.glsl")
+    for name in ("marcher", "plasma", "blur"):
+        path = ROOT / "shaders" / (name if name == "blur" else f"{name}.glsl")
+        shader = load_shader(path)
         frames = timeline(count=FRAMES, fps=FPS)
         draws, gifs, seqs = [], [], []
         for rep in range(2):  # interleaved, so drift in machine load hits all three alike
@@ -236,11 +238,12 @@ def main() -> int:
     print(json.dumps(report, indent=2, default=float))
     ok = True
     if "overlap" in report:
-        r = report["overlap"]["marcher"]
-        for k in ("gif_ratio", "sequence_ratio"):
-            verdict = "ok" if r[k] <= 1.5 else "OVER the 1.5x bar"
-            ok &= r[k] <= 1.5
-            print(f"draw-heavy {k}: {r[k]:.2f}x pure draw ({verdict})")
+        for name, keys in (("marcher", ("gif_ratio", "sequence_ratio")), ("blur", ("gif_ratio",))):
+            r = report["overlap"][name]
+            for k in keys:
+                verdict = "ok" if r[k] <= 1.5 else "OVER the 1.5x bar"
+                ok &= r[k] <= 1.5
+                print(f"{name} {k}: {r[k]:.2f}x pure draw ({verdict})")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2, default=float))
     return 0 if ok else 1
