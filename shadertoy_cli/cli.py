@@ -213,10 +213,12 @@ def chapters_show(name: str) -> None:
 
 
 @chapters.command("sheet", context_settings=CONTEXT_SETTINGS)
-@click.option("-o", "--output", default="out/contact-sheet.png", show_default=True)
+@click.option("-o", "--output", default="out/contact-sheet.png", show_default=True,
+              help="The PNG or JPEG to write.")
 @click.option("--size", type=SizeType(), default="320x180", show_default=True,
               help="Size of each still.")
-@click.option("--columns", type=int, default=4, show_default=True)
+@click.option("--columns", type=click.IntRange(1, 12), default=4, show_default=True,
+              help="Stills per row.")
 def chapters_sheet(output: str, size: tuple[int, int], columns: int) -> None:
     """Render a contact sheet: every chapter's still in a labelled grid, as one PNG."""
     from shadertoy_cli import gallery
@@ -224,18 +226,12 @@ def chapters_sheet(output: str, size: tuple[int, int], columns: int) -> None:
     click.echo(gallery.contact_sheet(output, size=size, columns=columns), err=True)
 
 
-def _shader_commands() -> None:
-    """Register commands whose modules may not exist yet in a partial checkout."""
-    import importlib
+def _register_commands() -> None:
+    """The commands that live in modules of their own (each ``register(cli)``)."""
+    from shadertoy_cli import cli_golden, cli_lint, cli_site
 
-    for mod in ("shadertoy_cli.cli_lint", "shadertoy_cli.cli_golden", "shadertoy_cli.cli_site"):
-        try:
-            m = importlib.import_module(mod)
-        except ModuleNotFoundError as e:
-            if e.name != mod:
-                raise
-            continue
-        m.register(cli)
+    for module in (cli_lint, cli_golden, cli_site):
+        module.register(cli)
 
 
-_shader_commands()
+_register_commands()

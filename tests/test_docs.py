@@ -1,0 +1,48 @@
+"""The documentation matches the code: every command has help, the CLI reference is current,
+the README opens with the set-up contract."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import click
+import pytest
+
+from shadertoy_cli.cli import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+spec = importlib.util.spec_from_file_location("cli_reference", ROOT / "scripts" / "cli_reference.py")
+cli_reference = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(cli_reference)
+
+
+@pytest.mark.parametrize("path", cli_reference.commands(cli)[1:], ids=" ".join)
+def test_every_command_has_help(path):
+    cmd: click.Command = cli
+    for name in path:
+        cmd = cmd.commands[name]  # type: ignore[attr-defined]
+    assert cmd.help and len(cmd.help.strip()) > 10
+    for p in cmd.params:
+        if isinstance(p, click.Option):
+            assert p.help, f"{' '.join(path)} {p.opts[0]} has no help"
+
+
+def test_cli_reference_is_current():
+    assert (ROOT / "docs" / "cli.md").read_text(encoding="utf-8") == cli_reference.reference(), \
+        "docs/cli.md is stale: run `python scripts/cli_reference.py`"
+
+
+def test_readme_opens_with_the_two_commands():
+    lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    block = lines[lines.index("```sh") + 1:lines.index("```sh") + 3]
+    assert block[0].startswith("make demo") and block[1].startswith("make test")
+    assert lines.index("```sh") < 5
+
+
+def test_docs_links_resolve():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    import re
+
+    for target in re.findall(r"\]\(((?:docs|chapters)/[^)#]+)\)", readme):
+        assert (ROOT / target).exists(), target
