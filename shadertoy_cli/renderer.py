@@ -134,6 +134,40 @@ def compile_program(ctx: Any, assembled: Assembled) -> Any:
         raise CompileError(diags) from None
 
 
+class GLOwner:
+    """Owns the GL objects it makes (``_keep``) and releases them all, then its context if it
+    made it, in ``close()``."""
+
+    def __init__(self, ctx: Any = None):
+        self._objects: list[Any] = []
+        self._own_ctx = ctx is None
+        self.ctx = ctx or create_context()
+
+    def _keep(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    def close(self) -> None:
+        for obj in reversed(self._objects):
+            try:
+                obj.release()
+            except Exception:
+                pass
+        self._objects.clear()
+        if self._own_ctx and getattr(self, "ctx", None) is not None:
+            try:
+                self.ctx.release()
+            except Exception:
+                pass
+            self.ctx = None
+
+    def __enter__(self):  # type: ignore[no-untyped-def]
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
 @dataclass
 class _Target:
     """A buffer's double-buffered textures (front = latest completed render)."""
@@ -157,7 +191,7 @@ class _PassGL:
     bindings: list[tuple[int, ChannelInput]] = field(default_factory=list)
 
 
-class Renderer:
+class Renderer(GLOwner):
     """Compiled passes of one shader at one size, ready to draw frames."""
 
     def __init__(self, shader: Shader, size: tuple[int, int], *, float_output: bool = False,
@@ -169,9 +203,7 @@ class Renderer:
         self.zero_init = zero_init
         self.cube_size = cube_size
         self.stand_in = stand_in
-        self._objects: list[Any] = []
-        self._own_ctx = ctx is None
-        self.ctx = ctx or create_context()
+        super().__init__(ctx)
         self.frame_index = 0
         try:
             self._build()
@@ -180,10 +212,6 @@ class Renderer:
             raise
 
     # -- construction ------------------------------------------------------------------------
-    def _keep(self, obj: Any) -> Any:
-        self._objects.append(obj)
-        return obj
-
     def _compile(self, assembled: Assembled) -> Any:
         return self._keep(compile_program(self.ctx, assembled))
 
@@ -445,35 +473,13 @@ class Renderer:
     def finish(self) -> None:
         self.ctx.finish()
 
-    def close(self) -> None:
-        for obj in reversed(self._objects):
-            try:
-                obj.release()
-            except Exception:
-                pass
-        self._objects.clear()
-        if self._own_ctx and getattr(self, "ctx", None) is not None:
-            try:
-                self.ctx.release()
-            except Exception:
-                pass
-            self.ctx = None
 
-    def __enter__(self) -> "Renderer":
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-class SoundRenderer:
+class SoundRenderer(GLOwner):
     """The Sound pass: ``mainSound`` drawn into 512x512 RGBA8 blocks exactly as the site does,
     each texel one stereo sample packed as 16 bits per channel (low byte, high byte)."""
 
     def __init__(self, shader: Shader, *, ctx: Any = None):
-        self._objects: list[Any] = []
-        self._own_ctx = ctx is None
-        self.ctx = ctx or create_context()
+        super().__init__(ctx)
         try:
             sound = shader.passes.get("Sound")
             if sound is None:
@@ -491,10 +497,6 @@ class SoundRenderer:
         except BaseException:
             self.close()
             raise
-
-    def _keep(self, obj: Any) -> Any:
-        self._objects.append(obj)
-        return obj
 
     def block(self, index: int, inputs: FrameInputs) -> np.ndarray:
         """Block ``index`` as (512*512, 4) bytes: sample k of the block is texel (k % 512, k // 512)."""
@@ -514,20 +516,3 @@ class SoundRenderer:
         import moderngl
 
         return moderngl.TRIANGLE_STRIP
-
-    def close(self) -> None:
-        for obj in reversed(self._objects):
-            try:
-                obj.release()
-            except Exception:
-                pass
-        self._objects.clear()
-        if self._own_ctx and getattr(self, "ctx", None) is not None:
-            self.ctx.release()
-            self.ctx = None
-
-    def __enter__(self) -> "SoundRenderer":
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
