@@ -6,8 +6,8 @@ For every chapter and each of its [golden] times it renders the chapter as it is
   - the same again, and with LP_NUM_THREADS=1, LP_NUM_THREADS=8 and LP_NATIVE_VECTOR_WIDTH=128
     (llvmpipe on one thread, on more threads than cores, and as on a CPU with 128-bit vectors
     only), each in its own `shadertoy render` process so the variable reaches the GL worker;
-  - the small real changes of mutations.py (on a copy of the shader, in a temporary folder) and
-    one frame later in time (iTime + 1/60).
+  - the stand-ins for another build's rounding and the small real changes of mutations.py
+    (on the shader's source, rendered in memory) and one frame later (iTime + 1/60).
 and prints each comparison's metrics and whether the default Tolerance passes it.
 """
 
@@ -63,7 +63,8 @@ def main(argv: list[str]) -> int:
             names.append(a)
     tol = compare.Tolerance()
     print(f"default tolerance: {tol}\nsize {size[0]}x{size[1]}\n")
-    print("| chapter, iTime: variant | max_abs | rmse | differing (>8) | FLIP mean | default |")
+    print(f"| chapter, iTime: variant | max_abs | rmse | differing (>{tol.threshold:g}) | "
+          "FLIP mean | default |")
     print("|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -78,7 +79,7 @@ def main(argv: list[str]) -> int:
                 variants: dict[str, object] = {}
                 for label, env in ENV_VARIANTS.items():
                     variants[label] = cli_render(ch.path, size, t, env, tmp / "v.png")
-                for label, fn in mutations.SOURCE_MUTATIONS.items():
+                for label, fn in {**mutations.SOURCE_NOISE, **mutations.SOURCE_MUTATIONS}.items():
                     changed = fn(code)
                     if changed is None:
                         continue
