@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from shadertoy_cli.errors import InputError
-from shadertoy_cli.manifest import KeyEvent, MouseEvent
+from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.manifest import KeyEvent, Manifest, MouseEvent
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bmp", ".tga",
                   ".webp", ".gif"}
@@ -167,3 +168,21 @@ def keyboard_at(events: list[KeyEvent], frame: int) -> KeyboardState:
         else:
             down[ev.keycode] = 0
     return KeyboardState(bytes(down), bytes(pressed), bytes(toggled))
+
+
+def apply_script(manifest: Manifest | None, frames: list[FrameInputs]) -> list[FrameInputs]:
+    """Frames with the manifest's scripted input: key events always, the mouse path on frames
+    whose mouse was not given explicitly (all zero)."""
+    from dataclasses import replace
+
+    if manifest is None or not (manifest.mouse or manifest.keys):
+        return frames
+    out = []
+    for f in frames:
+        kw: dict = {}
+        if manifest.mouse and not any(f.mouse):
+            kw["mouse"] = mouse_at(manifest.mouse, f.frame)
+        if manifest.keys:
+            kw["keyboard"] = keyboard_at(manifest.keys, f.frame).texture()
+        out.append(replace(f, **kw))
+    return out

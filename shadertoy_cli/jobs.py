@@ -9,7 +9,7 @@ from __future__ import annotations
 import datetime as dt
 import shutil
 import subprocess
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import BinaryIO, Callable
 
 from shadertoy_cli import __version__, inputs, output, sound
@@ -54,22 +54,6 @@ class ResolvedJob:
     emit: list[bool]
     fps: float
     duration: float = 0.0  # audio only
-
-
-def scripted(shader: Shader, frames: list[FrameInputs], mouse_given: bool) -> list[FrameInputs]:
-    """Apply the manifest's scripted mouse path and key events to each frame."""
-    man = shader.manifest
-    if man is None or not (man.mouse or man.keys):
-        return frames
-    out = []
-    for f in frames:
-        kw = {}
-        if man.mouse and not mouse_given:
-            kw["mouse"] = inputs.mouse_at(man.mouse, f.frame)
-        if man.keys:
-            kw["keyboard"] = inputs.keyboard_at(man.keys, f.frame).texture()
-        out.append(replace(f, **kw))
-    return out
 
 
 def resolve(job: RenderJob) -> ResolvedJob:
@@ -119,7 +103,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
     if needs_history(shader):
         # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
         frames, emit = with_history(frames)
-    frames = scripted(shader, frames, job.mouse is not None)
+    frames = inputs.apply_script(shader.manifest, frames)
     return ResolvedJob(shader, spec, size, frames, emit, fps)
 
 

@@ -242,16 +242,41 @@ def iter_frames(
     stand_in: str | None = None,
     cube_size: int = 1024,
 ) -> Iterator[np.ndarray]:
-    """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top.
+    """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top,
+    one per frame asked for, in the order asked.
 
-    uint8 RGBA as the site's canvas shows it, or float32 RGBA with ``float_output``. Frames whose
-    ``emit`` flag is False are drawn (advancing buffers) but not sent back. Each frame (and the
-    compile) must finish within ``timeout`` seconds, else the worker is killed and
+    uint8 RGBA as the site's canvas shows it, or float32 RGBA with ``float_output``. Without
+    ``emit``, a shader with buffers is simulated from frame 0 so each frame reaches the site's
+    state, and the manifest's scripted input is applied. With ``emit`` the caller has planned the
+    frames: those flagged False are drawn (advancing buffers) but not sent back. Each frame (and
+    the compile) must finish within ``timeout`` seconds, else the worker is killed and
     :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
     """
     w, h = _check_size(size)
     frames = list(frames)
-    emit = list(emit) if emit is not None else [True] * len(frames)
+    if emit is None:
+        from shadertoy_cli.inputs import apply_script
+
+        asked = frames
+        if needs_history(shader):
+            frames, emit = with_history(frames)
+        else:
+            emit = [True] * len(frames)
+        frames = apply_script(shader.manifest, frames)
+        if needs_history(shader) and [f.frame for f in asked] != [
+                f.frame for f, e in zip(frames, emit) if e]:
+            # asked out of order or twice: simulate once, hand back in the order asked
+            got = {}
+            for f, arr in zip([f for f, e in zip(frames, emit) if e],
+                              iter_frames(shader, size, frames, float_output=float_output,
+                                          zero_init=zero_init, timeout=timeout, stats=stats,
+                                          draw_only=draw_only, emit=emit, stand_in=stand_in,
+                                          cube_size=cube_size)):
+                got[f.frame] = arr.copy()
+            for f in asked:
+                yield got[f.frame]
+            return
+    emit = list(emit)
     req = RenderRequest(shader, (w, h), tuple(frames), tuple(emit), float_output, zero_init,
                         draw_only, stand_in, cube_size)
     # a deadline per emitted frame covers the frames drawn silently before it

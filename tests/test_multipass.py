@@ -345,3 +345,17 @@ def test_keyboard_example_moves_the_dot_with_the_script(tmp_path):
     # 20 frames right then 20 up at 120 px/s and 60 fps: 40 px each way from the centre
     assert abs(xs.mean() - (80 + 40)) < 2 and abs(ys.mean() - (45 - 40)) < 3
     assert a[0, 0, 0] > a[0, 0, 2]  # space toggled: the warm background
+
+
+def test_render_frames_simulates_history_by_itself_in_any_order(tmp_path):
+    from shadertoy_cli.render import render_frames
+
+    d = folder(tmp_path, COUNTER)
+    got = render_frames(load_shader(d), SIZE, [single_frame(frame=5), single_frame(frame=2),
+                                               single_frame(frame=5)], float_output=True)
+    assert [a[0, 0, 0] for a in got] == [6.0, 3.0, 6.0]
+
+
+def test_render_frame_applies_the_manifests_key_script():
+    a = render_frame(load_shader(EXAMPLES / "keyboard"), (160, 90), single_frame(frame=50))
+    assert a[0, 0, 0] > a[0, 0, 2]  # the space bar was toggled by the script at frame 30
