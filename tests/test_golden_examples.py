@@ -16,4 +16,4 @@ def test_examples_match_their_golden_frames(tmp_path, monkeypatch):
     r = CliRunner().invoke(cli, ["golden", "check", str(SHADERS), "--results",
                                  str(tmp_path / "results")], catch_exceptions=False)
     assert r.exit_code == 0, r.output
-    assert "16 passed" in r.output or "passed" in r.output
+    assert r.output.strip() == "16 frames pass"
