@@ -63,10 +63,10 @@ def gif_job(shader, frames, path) -> float:
 
 def sequence_job(shader, frames, pattern) -> float:
     it = iter_frames(shader, SIZE, frames)
-    output.write_still(pattern % 0, next(it))
+    output.write_still(pattern % 0, next(it), fast=True)
     t0 = time.perf_counter()
     for i, arr in enumerate(it, 1):
-        output.write_still(pattern % i, arr)
+        output.write_still(pattern % i, arr, fast=True)  # as `shadertoy render -o %04d.png`
     return (time.perf_counter() - t0) * len(frames) / (len(frames) - 1)
 
 

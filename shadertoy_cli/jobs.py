@@ -137,7 +137,7 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     elif spec.kind == "sequence":
         for i, arr in enumerate(frames_iter):
             path = output.sequence_path(spec.target, i)
-            output.write_still(path, arr)
+            output.write_still(path, arr, fast=True)
             written.append(path)
             if progress:
                 progress(i + 1, total)
