@@ -206,7 +206,7 @@ def test_update_never_leaves_a_half_written_reference(scene, monkeypatch):
     edit(scene / "sphere.glsl", "#define RADIUS 1.0", "#define RADIUS 1.2")
     before = (scene / "golden/sphere_t0.5.png").read_bytes()
 
-    def broken_write(path, arr, fmt_name=None):
+    def broken_write(path, arr, fmt_name=None, fast=False):
         Path(path).write_bytes(b"\x89PNG\r\n\x1a\n half")  # a partial file, then a failure
         raise OSError(28, "No space left on device")
 
