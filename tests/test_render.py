@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -126,3 +127,17 @@ def test_too_slow_shader_is_stopped_by_the_timeout():
 def test_absurd_size_is_a_usage_error():
     with pytest.raises(errors.UsageError):
         next(iter_frames(image("c = vec4(1.0);"), (0, 10), [FrameInputs()]))
+
+
+CORPUS = Path(__file__).resolve().parent / "lint_corpus" / "good"
+
+
+@pytest.mark.parametrize("path", sorted(CORPUS.iterdir()), ids=lambda p: p.name)
+def test_zero_init_rewrite_keeps_valid_shaders_compiling(path):
+    """The rewrite runs on every render: it must never turn valid code into invalid code."""
+    from shadertoy_cli.shader import load_shader
+
+    shader = load_shader(path)
+    if "Image" in shader.passes:
+        a = render_frame(shader, (16, 8))
+        assert a.shape == (8, 16, 4) and np.all(a[..., 3] == 255)
