@@ -23,6 +23,7 @@ from shadertoy_cli.shader import Shader, load_shader
 DEFAULT_SIZE = (640, 360)
 DEFAULT_GIF_FPS = 30.0
 DEFAULT_DURATION = 3.0
+MAX_GIF_FPS = 50.0
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,10 @@ def resolve(job: RenderJob) -> ResolvedJob:
                              "--duration or --frames")
         gif = chapter.gif if chapter else {}
         fps = job.fps or float(gif.get("fps", DEFAULT_GIF_FPS))
+        if spec.kind == "gif" and fps > MAX_GIF_FPS:
+            raise UsageError(f"--fps {fps:g} is too fast for a GIF: its delays are whole "
+                             "centiseconds and browsers play delays under 20 ms at 100 ms; use "
+                             f"--fps {MAX_GIF_FPS:g} or less, or a PNG sequence")
         if job.frames is not None:
             count = job.frames
         else:

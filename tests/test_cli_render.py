@@ -147,6 +147,14 @@ def test_bad_options_are_usage_errors(split, tmp_path, args, message):
     assert "Traceback" not in r.output
 
 
+def test_gif_faster_than_browsers_play_is_refused(split, tmp_path):
+    r = run("render", split, "-o", str(tmp_path / "x.gif"), "--fps", "60", "--frames", "2")
+    assert r.exit_code == 2
+    assert r.output.strip() == ("Error: --fps 60 is too fast for a GIF: its delays are whole "
+                                "centiseconds and browsers play delays under 20 ms at 100 ms; "
+                                "use --fps 50 or less, or a PNG sequence")
+
+
 def test_unknown_extension_and_still_options_on_animation(split, tmp_path):
     r = run("render", split, "-o", str(tmp_path / "x.bmp"))
     assert r.exit_code == 2
