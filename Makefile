@@ -45,3 +45,11 @@ golden-update: setup
 
 clean:
 	rm -rf $(OUT) .pytest_cache build *.egg-info
+
+# Agreement with a real browser's WebGL2 (headless Chromium, ANGLE on SwiftShader): renders and
+# lint verdicts compared (tools/webgl, docs/webgl-agreement.md). Installs chromium if missing;
+# too heavy for CI, so not part of `make test`.
+.PHONY: webgl-check
+webgl-check: setup
+	@tools/webgl/ensure-chromium
+	@$(PY) tools/webgl/compare.py --json $(OUT)/webgl/results.json

@@ -1,0 +1,6 @@
+// an empty declaration
+float;
+void mainImage(out vec4 o, in vec2 u)
+{
+    o = vec4(1);
+}
