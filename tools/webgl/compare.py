@@ -7,6 +7,7 @@
     side-by-side PNGs (ours | WebGL2 | |diff| x 16) in out/webgl/.
 (b) zero: size-coded shaders that read uninitialised locals, ours with zero_init=True and
     zero_init=False against WebGL2.
+(d) probes: every probe WebGL2 compiles, rendered here too at 64x36 and compared.
 (c) lint: every entry of tests/lint_corpus/{good,broken} and tools/webgl/probes, each pass
     assembled as lint assembles it, compiled (and linked) in WebGL2; the verdict and the first
     error's (file, line), mapped with ``Assembled.locate``, against `shadertoy lint --format json`.
@@ -220,6 +221,33 @@ def part_zero(wg: WebGL, size, out: Path) -> list[Cmp]:
     return rows
 
 
+# --- (d) probes that WebGL2 compiles, rendered ---------------------------------------------
+
+#: compile-only probes: ANGLE zero-fills the 64 KiB array for every pixel (~40 s in SwiftShader)
+SKIP_RENDER = {"local_array_limit_ok"}
+
+
+def part_probes(wg: WebGL, out: Path, size=(64, 36)) -> list[Cmp]:
+    """Every probe WebGL2 compiles must render here too, and alike (64x36, iTime=1)."""
+    from shadertoy_cli.errors import ShadertoyError
+
+    rows = []
+    for f in sorted((HERE / "probes").glob("*.glsl")):
+        sh = Shader.from_code(read_source(f), str(f))
+        r = wg.compile_only(assemble(sh.image, None, zero_init=False).source)
+        if not (r.compile_ok and r.link_ok) or f.stem in SKIP_RENDER:
+            continue  # the site rejects it: part (c)'s business
+        try:
+            c = compare_one(wg, "probe-" + f.stem, sh, 1.0, size, out / "probes")
+            judge(c)
+        except ShadertoyError as e:
+            c = Cmp("probe-" + f.stem, 1.0, 255, 0.0, 100.0, 0, 0, 0,
+                    "OURS FAILS: " + str(e).splitlines()[0][-90:], False)
+        rows.append(c)
+        print_row(c, flush=True)
+    return rows
+
+
 # --- (c) lint verdicts --------------------------------------------------------------------
 
 _ANGLE_RE = re.compile(r"^(ERROR|WARNING): (\d+):(\d+): (.*)$")
@@ -383,12 +411,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--size", default="320x180")
     ap.add_argument("--out", default=str(ROOT / "out" / "webgl"))
-    ap.add_argument("--only", choices=("render", "zero", "lint"), action="append")
+    ap.add_argument("--only", choices=("render", "zero", "lint", "probes"), action="append")
     ap.add_argument("--json", help="also write the results here")
     args = ap.parse_args(argv)
     w, h = map(int, args.size.lower().split("x"))
     out = Path(args.out)
-    parts = args.only or ["render", "zero", "lint"]
+    parts = args.only or ["render", "zero", "lint", "probes"]
     failed = 0
     report: dict = {}
     with WebGL() as wg:
@@ -421,6 +449,11 @@ def main(argv: list[str] | None = None) -> int:
             report["lint"] = [dict(v.__dict__, verdict_agrees=v.verdict_agrees,
                                    line_agrees=v.line_agrees) for v in vs]
             print(f"{len(vs) - len(bad)}/{len(vs)} entries agree")
+        if "probes" in parts:
+            print(f"\n(d) probes WebGL2 compiles, rendered at 64x36, iTime=1: ours vs WebGL2\n{HEAD}")
+            rows = part_probes(wg, out)
+            failed += sum(not c.ok for c in rows)
+            report["probes"] = [c.__dict__ for c in rows]
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=1, default=str))
     print(f"\n{failed} disagreement(s); side-by-side images (ours | WebGL2 | |diff|x16) in {out}")
