@@ -138,6 +138,8 @@ class _ZeroInit:
         self.structs: dict[str, list[_Field]] = {}
         self.int_consts: dict[str, int] = {}
         self.insertions: list[Insertion] = []
+        #: return type of the function header just seen at file scope (until its '{' or ';')
+        self.pending_return: str | None = None
 
     # zero value of a type, or None when we cannot build one
     def zero(self, type_name: str, array: str | None = None, depth: int = 0) -> str | None:
@@ -179,8 +181,12 @@ class _ZeroInit:
         paren = 0
         stmt_start = True
         pending_out_params: list[tuple[str, str | None, str]] = []  # for the next '{'
+        body_return: str | None = None  # return type of the function whose body we are in
+        last_statement = ""  # first token of the body's latest top-level statement
         while i < n:
             t = toks[i]
+            if stmt_start and depth == 1 and paren == 0 and t.kind != "pp" and t.text != "}":
+                last_statement = t.text
             if t.kind == "pp":
                 m = re.match(r"\s*#\s*define\s+(\w+)\s+(\d+)\s*$", t.text)
                 if m:
@@ -199,6 +205,9 @@ class _ZeroInit:
             elif t.text == ")":
                 paren = max(0, paren - 1)
             elif t.text == "{":
+                if depth == 0:
+                    body_return, self.pending_return = self.pending_return, None
+                    last_statement = ""
                 depth += 1
                 stmt_start = True
                 if pending_out_params:
@@ -210,9 +219,18 @@ class _ZeroInit:
             elif t.text == "}":
                 depth = max(0, depth - 1)
                 stmt_start = True
+                if depth == 0 and body_return is not None:
+                    # ANGLE adds a default return to a non-void function whose body does not
+                    # end in one, so it returns zero in WebGL instead of garbage
+                    z = self.zero(body_return) if last_statement != "return" else None
+                    if z is not None:
+                        self.insertions.append(Insertion(t.start, f"return {z}; ", t.line))
+                    body_return = None
             elif t.text == ";":
                 stmt_start = True
                 pending_out_params = []
+                if paren == 0:
+                    self.pending_return = None
             elif t.text == ")" or t.text == ":":
                 pass
             i += 1
@@ -273,6 +291,7 @@ class _ZeroInit:
         if j + 1 < n and toks[j + 1].text == "(":
             if depth == 0:
                 self.collect_out_params(j + 1, pending)
+                self.pending_return = type_name
             return None
         # declarators
         while j < n and toks[j].kind == "ident":

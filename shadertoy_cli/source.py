@@ -237,20 +237,22 @@ def assemble(
 _TYPE = r"(?:(?:highp|mediump|lowp)\s+)?"
 
 
+_IN = r"(?:const\s+)?(?:in\s+)?(?:const\s+)?"
+_NAME = r"(?:\s+\w+)?"  # parameter names are optional, as in any GLSL prototype
+
+
 def _signature_re(kind: PassKind) -> re.Pattern[str]:
     if kind in (PassKind.IMAGE, PassKind.BUFFER):
         return re.compile(
-            rf"\bvoid\s+mainImage\s*\(\s*out\s+{_TYPE}vec4\s+\w+\s*,\s*(?:in\s+)?"
-            rf"(?:const\s+)?{_TYPE}vec2\s+\w+\s*\)"
+            rf"\bvoid\s+mainImage\s*\(\s*out\s+{_TYPE}vec4{_NAME}\s*,\s*{_IN}{_TYPE}vec2{_NAME}\s*\)"
         )
     if kind is PassKind.SOUND:
         return re.compile(
-            rf"\bvec2\s+mainSound\s*\(\s*(?:in\s+)?{_TYPE}int\s+\w+\s*,\s*(?:in\s+)?"
-            rf"{_TYPE}float\s+\w+\s*\)"
+            rf"\bvec2\s+mainSound\s*\(\s*{_IN}{_TYPE}int{_NAME}\s*,\s*{_IN}{_TYPE}float{_NAME}\s*\)"
         )
     return re.compile(
-        rf"\bvoid\s+mainCubemap\s*\(\s*out\s+{_TYPE}vec4\s+\w+\s*,\s*(?:in\s+)?{_TYPE}vec2\s+\w+"
-        rf"\s*,\s*(?:in\s+)?{_TYPE}vec3\s+\w+\s*,\s*(?:in\s+)?{_TYPE}vec3\s+\w+\s*\)"
+        rf"\bvoid\s+mainCubemap\s*\(\s*out\s+{_TYPE}vec4{_NAME}\s*,\s*{_IN}{_TYPE}vec2{_NAME}"
+        rf"\s*,\s*{_IN}{_TYPE}vec3{_NAME}\s*,\s*{_IN}{_TYPE}vec3{_NAME}\s*\)"
     )
 
 

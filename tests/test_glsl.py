@@ -52,3 +52,11 @@ def test_tokenizer_skips_comments_and_keeps_preprocessor_lines_whole():
     assert [t.text for t in toks] == ["a", "d", "#define X \\\n  1", "f"]
     assert [t.line for t in toks] == [1, 2, 3, 5]
     assert strip_comments("x /* y\n */ z").count("\n") == 1
+
+
+def test_non_void_functions_get_angles_default_return():
+    out = z("struct S { float a; };\nfloat f(float x) { if (x > 0.0) return 1.0; }\n"
+            "S g() { return S(1.0); }\nvoid h() { }\nvec3 k(vec3 p);\n")
+    assert "float f(float x) { if (x > 0.0) return 1.0; return 0.0; }" in out
+    assert "S g() { return S(1.0); }" in out  # ends in a return: left alone, as ANGLE does
+    assert "void h() { }" in out and "vec3 k(vec3 p);" in out

@@ -141,3 +141,11 @@ def test_zero_init_rewrite_keeps_valid_shaders_compiling(path):
     if "Image" in shader.passes:
         a = render_frame(shader, (16, 8))
         assert a.shape == (8, 16, 4) and np.all(a[..., 3] == 255)
+
+
+def test_falling_off_a_function_returns_zero_as_in_webgl():
+    # ANGLE adds `return 0.0;`; without it llvmpipe returns garbage (tools/webgl measured it)
+    s = Shader.from_code("float f(float x) { if (x > 0.5) return 1.0; }\n"
+                         "void mainImage(out vec4 o, in vec2 u) { o = vec4(f(u.x / iResolution.x)); }\n")
+    a = render_frame(s, (8, 2))
+    assert [int(v) for v in a[0, :, 0]] == [0, 0, 0, 0, 255, 255, 255, 255]

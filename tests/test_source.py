@@ -103,3 +103,14 @@ def test_entry_point_missing_and_misdeclared():
         is None
     # in a comment it does not count
     assert check_entry_point(image_pass("// void mainImage(out vec4 c, in vec2 f)\n")) is not None
+
+
+def test_entry_point_accepts_what_glsl_accepts():
+    for sig in ("void mainImage(out vec4, in vec2)",  # unnamed parameters
+                "void mainImage(out mediump vec4 o, in mediump vec2 u)",
+                "void mainImage(out vec4 o, const in vec2 u)",
+                "void mainImage( out highp vec4 O, vec2 U )"):
+        assert check_entry_point(image_pass(sig + " { }\n")) is None, sig
+    for sig in ("void mainImage(out vec3 o, in vec2 u)", "void mainImage(inout vec4 o, vec2 u)",
+                "vec4 mainImage(out vec4 o, in vec2 u)"):
+        assert check_entry_point(image_pass(sig + " { }\n")) is not None, sig
