@@ -118,7 +118,9 @@ def test_chapter_toml_schema(name):
     assert isinstance(meta["still_time"], float)
     assert set(meta["gif"]) == {"duration", "fps"}
     assert meta["gif"]["duration"] > 0 and meta["gif"]["fps"] > 0
-    assert set(meta["golden"]) == {"times"}
+    # times, plus any tolerance key of docs/golden.md
+    assert "times" in meta["golden"] and set(meta["golden"]) <= {
+        "times", "size", "fps", "max_abs", "rmse", "pixel_threshold", "max_differing", "flip_mean"}
     times = meta["golden"]["times"]
     assert len(times) >= 2 and all(isinstance(t, float) for t in times)
 
