@@ -14,6 +14,7 @@ Nothing here prints or imports click: :func:`lint_paths` returns a :class:`LintR
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
@@ -162,8 +163,10 @@ def needs_link(analyses: Sequence[checks.Analysis]) -> bool:
 
 
 def _units(index: int, shader: Shader) -> list[_Unit]:
-    analyses = {name: checks.Analysis(p) for name, p in shader.passes.items()}
     common = shader.common
+    analyses = {name: checks.Analysis(p, after_common=common is not None
+                                      and p.kind is not PassKind.COMMON)
+                for name, p in shader.passes.items()}
     out = []
     for name, p in shader.passes.items():
         code = [analyses[name]]
@@ -263,8 +266,40 @@ def _link_message(text: str) -> str:
     return re.sub(r"\s+", " ", text)
 
 
+#: glslang errors ANGLE does not give: precision qualifiers differing between a function's
+#: prototype and its definition (the site's `void mainImage( out vec4 c, in vec2 f );` against
+#: `mainImage(out mediump vec4 o, ...)`) are no error in WebGL
+_NOT_IN_ANGLE_RE = re.compile(r"overloaded functions must have the same parameter precision "
+                              r"qualifiers|function return is not matching type|overloaded "
+                              r"functions must have the same return precision")
+
+#: ``shared`` is a keyword of GLSL ES 3.10 that glslang also reserves in ES 3.00, where it is an
+#: ordinary name (ANGLE, WebGL2): glslang gets the source with each ``shared`` renamed to a name
+#: of the same length (columns and lines keep), and its messages get the name back
+_SHARED_RE = re.compile(r"\bshared\b")
+_SHARED_STANDINS = ("sh4red", "shar3d", "s_ared", "sha_ed")
+
+
+def glslang_source(source: str) -> tuple[str, str | None]:
+    """The source glslang compiles for ``source``, and the stand-in for ``shared`` if any."""
+    if "shared" not in source or not _SHARED_RE.search(source):
+        return source, None
+    stand_in = next((x for x in _SHARED_STANDINS if x not in source), None)
+    if stand_in is None:
+        return source, None
+    return _SHARED_RE.sub(stand_in, source), stand_in
+
+
+def _restore_names(messages: list[glslang.Message], stand_in: str | None) -> list[glslang.Message]:
+    if stand_in is None:
+        return messages
+    return [dataclasses.replace(m, token=m.token.replace(stand_in, "shared"),
+                                text=m.text.replace(stand_in, "shared")) for m in messages]
+
+
 def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagnostic]:
     out = []
+    messages = [m for m in messages if not _NOT_IN_ANGLE_RE.search(m.text)]
     compile_failed = any(m.severity == "error" and not m.link for m in messages)
     for msg in messages:
         if msg.link:
@@ -347,11 +382,12 @@ def lint_shaders(shaders: Sequence[Shader], *, jobs: int | None = None,
         diags = [d for name, p in sh.passes.items()
                  for d in checks.site_checks(p, sh, analysis=analyses[name])]
         site.append(diags + checks.channel_checks(sh, manifest))
-    gl_units = [glslang.Unit(u.assembled.source, needs_link(u.analyses)) for u in units]
+    sources = [glslang_source(u.assembled.source) for u in units]
+    gl_units = [glslang.Unit(src, needs_link(u.analyses)) for u, (src, _) in zip(units, sources)]
     messages = validator.run(gl_units, jobs or os.cpu_count() or 1)
     compiled: list[list[Diagnostic]] = [[] for _ in shaders]
-    for u, msgs in zip(units, messages):
-        compiled[u.shader_index] += _compiler_diags(u, msgs)
+    for u, msgs, (_, stand_in) in zip(units, messages, sources):
+        compiled[u.shader_index] += _compiler_diags(u, _restore_names(msgs, stand_in))
     return [_sorted(sh, _merge(s, c)) for sh, s, c in zip(shaders, site, compiled)]
 
 
