@@ -36,6 +36,8 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
+import itertools
+import operator
 import re
 import sys
 from functools import cached_property
@@ -344,6 +346,13 @@ _PP_BINARY = {"||": 1, "&&": 2, "|": 3, "^": 4, "&": 5, "==": 6, "!=": 6, "<": 7
               "<=": 7, ">=": 7, "<<": 8, ">>": 8, "+": 9, "-": 9, "*": 10, "/": 10, "%": 10}
 
 
+_PP_OPS = {"||": lambda x, y: bool(x or y), "&&": lambda x, y: bool(x and y),
+           "|": operator.or_, "^": operator.xor, "&": operator.and_, "==": operator.eq,
+           "!=": operator.ne, "<": operator.lt, ">": operator.gt, "<=": operator.le,
+           ">=": operator.ge, "<<": operator.lshift, ">>": operator.rshift, "+": operator.add,
+           "-": operator.sub, "*": operator.mul}
+
+
 class _PPUnknown(Exception):
     """An #if expression that cannot be decided here."""
 
@@ -409,56 +418,49 @@ def _pp_eval(text: str, macros: dict[str, object], strict: bool) -> int:
             out.append((kind, t))
         i += 1
 
-    pos = 0
-
-    def number(t: str) -> int:
-        return int(t, 16) if t[:2] in ("0x", "0X") else int(t, 8) if t[:1] == "0" and len(t) > 1 \
-            else int(t)
-
-    def unary() -> int:
-        nonlocal pos
-        if pos >= len(out):
-            raise _PPUnknown
-        kind, t = out[pos]
-        pos += 1
-        if kind == "n":
-            return number(t)
-        if t == "(":
-            v = binary(0)
-            if pos >= len(out) or out[pos][1] != ")":
-                raise _PPUnknown
-            pos += 1
-            return v
-        if t in ("-", "+", "!", "~"):
-            v = unary()
-            return -v if t == "-" else v if t == "+" else int(not v) if t == "!" else ~v
-        raise _PPUnknown
-
-    def binary(min_prec: int) -> int:
-        nonlocal pos
-        left = unary()
-        while pos < len(out) and out[pos][0] == "o" and _PP_BINARY.get(out[pos][1], 0) > min_prec:
-            op = out[pos][1]
-            pos += 1
-            right = binary(_PP_BINARY[op])
-            if op in ("/", "%") and right == 0:
-                raise _PPUnknown
-            left = {"||": lambda: int(bool(left or right)), "&&": lambda: int(bool(left and right)),
-                    "|": lambda: left | right, "^": lambda: left ^ right, "&": lambda: left & right,
-                    "==": lambda: int(left == right), "!=": lambda: int(left != right),
-                    "<": lambda: int(left < right), ">": lambda: int(left > right),
-                    "<=": lambda: int(left <= right), ">=": lambda: int(left >= right),
-                    "<<": lambda: left << right, ">>": lambda: left >> right,
-                    "+": lambda: left + right, "-": lambda: left - right,
-                    "*": lambda: left * right,
-                    "/": lambda: int(left / right), "%": lambda: left - int(left / right) * right,
-                    }[op]()
-        return left
-
-    value = binary(0)
+    value, pos = _pp_binary(out, 0, 0)
     if pos != len(out):
         raise _PPUnknown
     return value
+
+
+def _pp_number(t: str) -> int:
+    if t[:2] in ("0x", "0X"):
+        return int(t, 16)
+    return int(t, 8) if t[:1] == "0" and len(t) > 1 else int(t)
+
+
+def _pp_unary(toks: list[tuple[str, str]], pos: int) -> tuple[int, int]:
+    if pos >= len(toks):
+        raise _PPUnknown
+    kind, t = toks[pos]
+    pos += 1
+    if kind == "n":
+        return _pp_number(t), pos
+    if t == "(":
+        v, pos = _pp_binary(toks, pos, 0)
+        if pos >= len(toks) or toks[pos][1] != ")":
+            raise _PPUnknown
+        return v, pos + 1
+    if t in ("-", "+", "!", "~"):
+        v, pos = _pp_unary(toks, pos)
+        return (-v if t == "-" else v if t == "+" else int(not v) if t == "!" else ~v), pos
+    raise _PPUnknown
+
+
+def _pp_binary(toks: list[tuple[str, str]], pos: int, min_prec: int) -> tuple[int, int]:
+    left, pos = _pp_unary(toks, pos)
+    while pos < len(toks) and toks[pos][0] == "o" and _PP_BINARY.get(toks[pos][1], 0) > min_prec:
+        op = toks[pos][1]
+        right, pos = _pp_binary(toks, pos + 1, _PP_BINARY[op])
+        if op in ("/", "%"):
+            if right == 0:
+                raise _PPUnknown
+            q = abs(left) // abs(right) * (1 if (left < 0) == (right < 0) else -1)
+            left = q if op == "/" else left - q * right
+        else:
+            left = int(_PP_OPS[op](left, right))
+    return left, pos
 
 
 def _pp_regions(a: "Analysis") -> tuple[list[tuple[int, int]], dict[str, object]]:
@@ -583,7 +585,7 @@ MAX_CALL_DEPTH = 256
 MAX_VARIABLE_BYTES = 64 * 1024
 #: statements shorter than this (non-blank characters) are not parsed for their depth
 _LONG_STATEMENT = 200
-_LONG_TRANS = str.maketrans("{}", ";;", " \t\r\n\f\v")
+_AT_LEAST_LONG = _LONG_STATEMENT.__le__
 _SEGMENT_RE = re.compile(r"[^;{}]+")
 _EXPR_TOKEN_RE = re.compile(
     r"(0[xX][0-9a-fA-F]+[uU]?|\d+\.?\d*(?:[eE][+-]?\d+)?[fFuU]?|\.\d+(?:[eE][+-]?\d+)?[fF]?)"
@@ -898,10 +900,23 @@ def _brace_depth(a: Analysis, offset: int) -> int | None:
     return 3 + sum(stack[1:])
 
 
+def _has_long_statement(text: str) -> bool:
+    """Whether some run between ``;``, ``{`` and ``}`` has ``_LONG_STATEMENT`` non-blank
+    characters (C-speed filters first: most statements are short)."""
+    parts = text.split(";")
+    for x in itertools.compress(parts, map(_AT_LEAST_LONG, map(len, parts))):
+        if len(x) - x.count(" ") - x.count("\n") < _LONG_STATEMENT:
+            continue
+        for y in x.replace("{", ";").replace("}", ";").split(";"):
+            if len(y) - y.count(" ") - y.count("\n") >= _LONG_STATEMENT:
+                return True
+    return False
+
+
 def _complexity(a: Analysis, common: Analysis | None) -> list[Diagnostic]:
     """ST012: statements whose AST ANGLE finds deeper than 256 (``Expression too complex.``)."""
     text = a.active
-    if max(map(len, text.translate(_LONG_TRANS).split(";"))) < _LONG_STATEMENT:
+    if not _has_long_statement(text):
         return []
     ctx: _DepthContext | None = None
     out = []
@@ -994,6 +1009,9 @@ def _call_depth(a: Analysis, common: Analysis | None) -> list[Diagnostic]:
 _BIG_DIM_RE = re.compile(r"\[\s*(?:[1-9]\d{2,}|0[xX][0-9a-fA-F]{2,})")
 _CONST_INT_RE = re.compile(r"const\s+(?:(?:highp|mediump|lowp)\s+)?u?int\s+([A-Za-z_]\w*)\s*=\s*"
                            r"([^;,]*)")
+_BIG_VALUE_RE = re.compile(r"\(?\s*(?:[1-9]\d{2,}|0[xX][0-9a-fA-F]{2,})[uU]?(?![.\w])")
+#: a `const int` sizing an array is only looked for where one of these occurs
+_CONST_INT_HINTS = ("const int", "const uint", "const highp", "const mediump", "const lowp")
 _DECL_HEAD_RE = re.compile(r"\s*((?:(?:const|highp|mediump|lowp|in|out|inout|flat|smooth|"
                            r"centroid|invariant|precise|uniform)\s+)*)([A-Za-z_]\w*)\s*"
                            r"([A-Za-z_]\w*)?\s*\Z")
@@ -1061,18 +1079,19 @@ def _variable_sizes(a: Analysis) -> list[Diagnostic]:
     candidates = [m.start() for m in _BIG_DIM_RE.finditer(text)]
     named: list[str] = []
     for name, value in a.macro_env.items():
-        if isinstance(value, str) and re.fullmatch(r"\(?\s*(?:[1-9]\d{2,}|0[xX][0-9a-fA-F]{2,}).*",
-                                                   value):
+        if isinstance(value, str) and name not in _PREDEFINED_MACROS and _BIG_VALUE_RE.match(value):
             named.append(name)
-    if "const" in text:
+    has_const_int = any(x in text for x in _CONST_INT_HINTS)
+    if has_const_int:
         for m in _CONST_INT_RE.finditer(text):
-            named.append(m.group(1))
+            if _BIG_VALUE_RE.match(m.group(2)):
+                named.append(m.group(1))
     for name in named:
         candidates += [m.start() for m in re.finditer(r"\[\s*" + re.escape(name) + r"\b", text)]
     if not candidates:
         return []
     env = dict(a.macro_env)
-    for m in _CONST_INT_RE.finditer(text):
+    for m in _CONST_INT_RE.finditer(text) if has_const_int else ():
         v = _int_value(m.group(2), env)
         if v is not None:
             env[m.group(1)] = str(v)
@@ -1129,7 +1148,7 @@ def _variable_sizes(a: Analysis) -> list[Diagnostic]:
     return out
 
 
-_IN_RE = re.compile(r"in\b")
+_IN_RE = re.compile(r"in\s")
 _IN_DECL_RE = re.compile(r"in\s+(?:(?:highp|mediump|lowp)\s+)?[A-Za-z_]\w*\s+([A-Za-z_]\w*)")
 
 
@@ -1137,8 +1156,6 @@ def _global_inputs(a: Analysis) -> list[Diagnostic]:
     """ST015: a file-scope ``in`` variable the code reads: the site's vertex shader has no
     outputs, so the program fails to link (an unused one links)."""
     flat = a.top_flat
-    if "in" not in flat:
-        return []
     out = []
     for m in _IN_RE.finditer(flat):
         if m.start() and _is_word(flat[m.start() - 1]):

@@ -299,8 +299,10 @@ def _restore_names(messages: list[glslang.Message], stand_in: str | None) -> lis
 
 def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagnostic]:
     out = []
-    messages = [m for m in messages if not _NOT_IN_ANGLE_RE.search(m.text)]
+    # (a compile that glslang failed, even only for a dropped message, has no link stage to
+    # trust: its link messages are skipped)
     compile_failed = any(m.severity == "error" and not m.link for m in messages)
+    messages = [m for m in messages if not _NOT_IN_ANGLE_RE.search(m.text)]
     for msg in messages:
         if msg.link:
             if compile_failed:

@@ -58,7 +58,7 @@ def test_chapters_and_example_shaders_are_clean():
 def test_good_corpus_is_clean():
     r = run(str(CORPUS / "good"))
     assert (r.exit_code, r.stdout, r.stderr) == (
-        0, "", "7 shaders checked: 0 errors, 0 warnings\n")
+        0, "", "8 shaders checked: 0 errors, 0 warnings\n")
 
 
 def test_broken_corpus_gives_exactly_the_expected_diagnostics(monkeypatch):
@@ -73,7 +73,7 @@ def test_broken_corpus_gives_exactly_the_expected_diagnostics(monkeypatch):
     # every broken variant is reported, at least once with an error
     reported = {x.split("/")[1].split(":")[0] for x in expected if ": error: " in x}
     assert reported == broken
-    assert r.stderr == "22 shaders checked: 26 errors, 1 warning\n"
+    assert r.stderr == "28 shaders checked: 32 errors, 1 warning\n"
 
 
 @pytest.mark.parametrize("chapter", [c.path.name for c in list_chapters(ROOT / "chapters")][:4])

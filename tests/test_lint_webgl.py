@@ -1,0 +1,283 @@
+"""`shadertoy lint` where glslang and WebGL2 (ANGLE) disagree: the site checks ST010-ST015 that
+reproduce ANGLE's verdicts, and the glslang complaints that ANGLE does not make. Each boundary
+here was measured in headless Chromium (tools/webgl, docs/webgl-agreement.md)."""
+
+from __future__ import annotations
+
+import shutil
+import textwrap
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from shadertoy_cli import checks, lint
+from shadertoy_cli.cli import cli
+from shadertoy_cli.passes import Pass, PassKind
+
+pytestmark = pytest.mark.skipif(shutil.which("glslangValidator") is None,
+                                reason="glslangValidator (glslang-tools) is not installed")
+
+MAIN = "void mainImage(out vec4 o, in vec2 u) {\n%s\n}\n"
+
+
+def lint_code(tmp_path: Path, code: str, name: str = "s.glsl") -> list[str]:
+    """gcc-format diagnostics of one Image shader, without the path and the source lines."""
+    f = tmp_path / name
+    f.write_text(textwrap.dedent(code).lstrip("\n"), encoding="utf-8")
+    r = CliRunner().invoke(cli, ["lint", str(f)], catch_exceptions=False)
+    lines = [x for x in r.stdout.splitlines() if x and not x.startswith("    ")]
+    assert r.exit_code == (1 if any(": error: " in x for x in lines) else 0), r.output
+    return [x[len(str(f)) + 1:] for x in lines]
+
+
+def codes(lines: list[str]) -> list[str]:
+    return [x.rsplit("[", 1)[-1].rstrip("]") if x.endswith("]") else "glslang" for x in lines]
+
+
+def terms(n: int, term: str = "u.x * {i}.0") -> str:
+    return " + ".join(term.format(i=i) for i in range(1, n + 1))
+
+
+# --- ST011: #extension --------------------------------------------------------------------
+
+EXT = ("error: remove this #extension line: the site's header precedes your code, and WebGL2 "
+       "takes #extension only before any code (`extension directive must occur before any "
+       "non-preprocessor tokens in ESSL3`); GLSL ES 3.00 has dFdx, dFdy, fwidth, textureLod, "
+       "textureGrad and gl_FragDepth built in [ST011]")
+
+
+def test_extension_is_an_error_at_its_line(tmp_path):
+    code = "// ported\n#extension GL_EXT_shader_texture_lod : require\n" + MAIN % "o = vec4(1);"
+    assert lint_code(tmp_path, code) == ["2:1: " + EXT]
+
+
+def test_extension_in_a_branch_not_compiled_is_fine(tmp_path):
+    code = "#if 0\n#extension GL_OES_standard_derivatives : enable\n#endif\n" + MAIN % "o = vec4(1);"
+    assert lint_code(tmp_path, code) == []
+    code = ("#ifdef GL_ES\n#extension GL_OES_standard_derivatives : enable\n#endif\n"
+            + MAIN % "o = vec4(1);")
+    assert lint_code(tmp_path, code) == ["2:1: " + EXT]  # GL_ES is defined
+
+
+# --- ST012: expression complexity ---------------------------------------------------------
+
+def too_complex(depth: int) -> str:
+    return (f"error: expression too complex for WebGL: this statement's syntax tree is {depth} "
+            "levels deep and ANGLE allows 256 (the site says `Expression too complex.`); split "
+            "it into several statements with temporary variables [ST012]")
+
+
+@pytest.mark.parametrize("body,ok,col", [
+    # (statement with {} for the terms, most terms ANGLE accepts, the column lint reports at)
+    ("float s = {};", 250, 1),
+    ("float s; s = {};", 251, 10),
+    ("float s; if (u.x > 0.) {{ s = {}; }}", 249, 26),
+    ("float s; if (u.x > 0.) s = {};", 249, 10),
+    ("float s; for (int k = 0; k < 2; k++) {{ s = {}; }}", 249, 40),
+    ("float s; {{ s = {}; }}", 250, 12),
+])
+def test_expression_depth_boundary_as_measured(tmp_path, body, ok, col):
+    stmt = body.format(terms(ok))
+    assert lint_code(tmp_path, MAIN % (stmt + " o = vec4(s);")) == []
+    stmt = body.format(terms(ok + 1))
+    assert lint_code(tmp_path, MAIN % (stmt + " o = vec4(s);")) == [
+        f"2:{col}: " + too_complex(257)]
+
+
+def test_expression_depth_return_and_nested_calls(tmp_path):
+    def fn(n: int) -> str:
+        return "float f(vec2 u) { return " + terms(n) + "; }\n" + MAIN % "o = vec4(f(u));"
+
+    assert lint_code(tmp_path, fn(251)) == []
+    assert lint_code(tmp_path, fn(252)) == ["1:19: " + too_complex(257)]
+    nested = "float s = " + "sin(" * 250 + "u.x" + ")" * 250 + "; o = vec4(s);"
+    assert lint_code(tmp_path, MAIN % nested) == []
+    nested = "float s = " + "sin(" * 251 + "u.x" + ")" * 251 + "; o = vec4(s);"
+    assert lint_code(tmp_path, MAIN % nested) == ["2:1: " + too_complex(257)]
+
+
+def test_expression_depth_counts_what_angle_folds_as_one(tmp_path):
+    # constants fold (literals, const variables, built-ins of constants): ANGLE accepts these
+    body = "float s = " + terms(300, "{i}.0") + "; o = vec4(s);"
+    assert lint_code(tmp_path, MAIN % body) == []
+    code = "const float K = 2.0;\n" + MAIN % ("float s = " + terms(300, "K * {i}.0") + "; o = vec4(s);")
+    assert lint_code(tmp_path, code) == []
+    # a macro may expand to anything: not judged
+    code = "#define T(i) u.x\n" + MAIN % ("float s = " + terms(300, "T({i})") + "; o = vec4(s);")
+    assert lint_code(tmp_path, code) == []
+
+
+# --- ST013: call-stack depth --------------------------------------------------------------
+
+def chain(n: int) -> str:
+    return "float f0(float x) { return x; }\n" + "".join(
+        f"float f{i}(float x) {{ return f{i - 1}(x) + 1.0; }}\n" for i in range(1, n))
+
+
+def test_call_depth_under_main_as_measured(tmp_path):
+    assert lint_code(tmp_path, chain(254) + MAIN % "o = vec4(f253(u.x));") == []
+    assert lint_code(tmp_path, chain(255) + MAIN % "o = vec4(f254(u.x));") == [
+        "256:6: error: the site's main() calls `mainImage`, which starts a chain of calls 256 "
+        "functions deep (mainImage → f254 → f253 → … → f1 → f0), 257 with main(): WebGL allows "
+        "call stacks 256 deep at most (the site says `Call stack too deep`); merge some of these "
+        "functions or make the chain shorter [ST013]"]
+
+
+def test_call_depth_counts_functions_never_called(tmp_path):
+    assert lint_code(tmp_path, chain(256) + MAIN % "o = vec4(1);") == []
+    assert lint_code(tmp_path, chain(257) + MAIN % "o = vec4(1);") == [
+        "257:7: error: `f256` starts a chain of calls 257 functions deep (f256 → f255 → f254 → … "
+        "→ f1 → f0): WebGL allows call stacks 256 deep at most (the site says `Call stack too "
+        "deep`); merge some of these functions or make the chain shorter [ST013]"]
+
+
+# --- ST014: variable size -----------------------------------------------------------------
+
+def too_big(name: str, size: int, what: str) -> str:
+    return (f"error: `{name}` takes {size} bytes ({what}): WebGL rejects a variable of 64 KiB "
+            "(65536 bytes) or more (the site says `Size of declared private variable exceeds "
+            "implementation-defined limit`); make it smaller, or compute the values instead of "
+            "storing them [ST014]")
+
+
+@pytest.mark.parametrize("decl,expected", [
+    ("float a[16383];", None),
+    ("float a[16384];", ("a", 65536, "16384 × float")),
+    ("vec3 a[5461];", None),
+    ("vec3 a[5462];", ("a", 65544, "5462 × vec3")),
+    ("vec2 a[8192];", ("a", 65536, "8192 × vec2")),
+    ("mat3 a[1820];", None),
+    ("mat3 a[1821];", ("a", 65556, "1821 × mat3")),
+    ("int a[128*128];", ("a", 65536, "16384 × int")),
+    ("float[16384] a;", ("a", 65536, "16384 × float")),
+])
+def test_local_array_size_boundary_as_measured(tmp_path, decl, expected):
+    got = lint_code(tmp_path, MAIN % f"    {decl}\n    o = vec4(1);")
+    if expected is None:
+        assert got == []
+    else:
+        col = decl.index(" a") + 6
+        assert got == [f"2:{col}: " + too_big(*expected)]
+
+
+def test_globals_constants_params_and_structs_are_limited_too(tmp_path):
+    code = "#define N 4096\nconst int M = 16384;\nvec4 g[N];\nfloat h[M];\n" + MAIN % "o = g[0] + h[0];"
+    assert lint_code(tmp_path, code) == ["3:6: " + too_big("g", 65536, "4096 × vec4"),
+                                         "4:7: " + too_big("h", 65536, "16384 × float")]
+    code = "float f(float b[16384]) { return b[0]; }\n" + MAIN % "o = vec4(1);"
+    assert lint_code(tmp_path, code) == ["1:15: " + too_big("b", 65536, "16384 × float")]
+    code = "struct S { vec4 a; float b; };\n" + MAIN % "S s[3276]; o = s[0].a;"
+    assert lint_code(tmp_path, code) == []
+    code = "struct S { vec4 a; float b; };\n" + MAIN % "S s[3277]; o = s[0].a;"
+    assert lint_code(tmp_path, code) == ["3:3: " + too_big("s", 65540, "3277 × S")]
+
+
+def test_uniform_arrays_are_not_private_variables(tmp_path):
+    # (ANGLE fails this at link time for the uniform count; lint leaves it to the compiler)
+    assert codes(lint_code(tmp_path, "uniform float ub[16384];\n" + MAIN % "o = vec4(ub[0]);")
+                 ) in ([], ["glslang"])
+
+
+# --- ST015: file-scope in -----------------------------------------------------------------
+
+def test_global_in_that_is_read_fails_to_link(tmp_path):
+    code = "flat in int k;\n" + MAIN % "o = vec4(k);"
+    assert lint_code(tmp_path, code) == [
+        "1:6: error: `k` is a file-scope `in` variable, but the site's vertex shader has no "
+        "outputs: WebGL2 fails to link the pass (`FRAGMENT varying k does not match any VERTEX "
+        "varying`); use mainImage's fragCoord (e.g. `fragCoord / iResolution.xy`) or a global "
+        "variable you assign instead [ST015]"]
+    # never read: ANGLE links it
+    assert lint_code(tmp_path, "in vec2 vUv;\n" + MAIN % "o = vec4(1);") == []
+    # read in a function nobody calls: still a static use
+    code = "in vec2 vUv;\nvec2 g() { return vUv; }\n" + MAIN % "o = vec4(1);"
+    assert codes(lint_code(tmp_path, code)) == ["ST015"]
+
+
+# --- ST010: samplerExternalOES ------------------------------------------------------------
+
+def test_sampler_external_oes_is_reserved(tmp_path):
+    assert lint_code(tmp_path, MAIN % "    float samplerExternalOES = 1.0; o = vec4(1);") == [
+        "2:11: error: `samplerExternalOES`: a type name reserved in WebGL (ANGLE), so the site "
+        "rejects it as a name; rename it [ST010]"]
+    # a macro of that name replaces it before ANGLE's parser sees it
+    code = "#define samplerExternalOES foo\n" + MAIN % "float samplerExternalOES = 1.; o = vec4(1);"
+    assert lint_code(tmp_path, code) == []
+
+
+# --- what ANGLE accepts -------------------------------------------------------------------
+
+def test_precision_qualifiers_on_main_image_parameters(tmp_path):
+    for p in ("mediump", "lowp", "highp"):
+        code = f"void mainImage(out {p} vec4 o, in {p} vec2 u)\n{{\n    o = vec4(u, 0, 1);\n}}\n"
+        assert lint_code(tmp_path, code) == []
+    code = "float f(mediump float x);\nfloat f(highp float x) { return x; }\n" + MAIN % "o = vec4(f(u.x));"
+    assert lint_code(tmp_path, code) == []
+
+
+def test_unnamed_main_image_parameters(tmp_path):
+    assert lint_code(tmp_path, "void mainImage(out vec4, in vec2)\n{\n}\n") == []
+
+
+def test_shared_is_a_name_in_es_300(tmp_path):
+    assert lint_code(tmp_path, "float shared = 0.5;\n" + MAIN % "float x = shared; o = vec4(x);") == []
+    # glslang's messages about it name it as written
+    assert lint_code(tmp_path, MAIN % "    float shared = 1.0;\n    shared = vec2(1);") == [
+        "3:12: error: '=': cannot convert from 'const 2-component vector of float' to "
+        "'highp float'"]
+
+
+def test_texture2d_as_a_variable_name(tmp_path):
+    assert lint_code(tmp_path, MAIN % "float texture2D = 1.0; o = vec4(texture2D);") == []
+    assert codes(lint_code(tmp_path, MAIN % "o = texture2D (iChannel0, u);")) == ["ST007"]
+
+
+@pytest.mark.parametrize("code", [
+    "#if 0\n    unused é\n#endif\n" + MAIN % "o = vec4(1);",
+    "#ifdef GL_ES\nfloat x = 1.;\n#else\nfloat é;\n#endif\n" + MAIN % "o = vec4(x);",
+    "#if HW_PERFORMANCE == 0\nfloat é;\n#endif\n" + MAIN % "o = vec4(1);",
+    "#define LABEL é\n" + MAIN % "o = vec4(1);",
+    "#pragma é\n" + MAIN % "o = vec4(1);",
+])
+def test_non_ascii_the_compiler_never_sees(tmp_path, code):
+    assert lint_code(tmp_path, code) == []
+
+
+def test_non_ascii_the_compiler_sees(tmp_path):
+    # (glslang then stumbles on the character too, on the line where the macro is used)
+    assert codes(lint_code(tmp_path, "#define LABEL é\n" + MAIN % "float LABEL; o = vec4(1);")
+                 ) == ["ST008", "glslang"]
+    assert codes(lint_code(tmp_path, "#if 1\nfloat é;\n#endif\n" + MAIN % "o = vec4(1);")
+                 ) == ["ST008"]
+
+
+def test_branches_on_commons_macros_are_not_judged():
+    """A pass compiled after Common cannot tell whether Common defines a macro: a branch on one
+    is skipped by the checks, in either direction."""
+    image = Pass("Image", PassKind.IMAGE, "#ifndef FROM_COMMON\n#extension GL_foo : enable\n"
+                 "#endif\n" + MAIN % "o = vec4(1);")
+    assert [d.code for d in checks.site_checks(image)] == ["ST011"]
+    a = checks.Analysis(image, after_common=True)
+    assert [d.code for d in checks.site_checks(image, analysis=a)] == []
+
+
+@pytest.mark.parametrize("expr,value", [
+    ("0", 0), ("1", 1), ("A == 2", 1), ("B * 3 + 1 > 6 && !0", 1), ("-7 / 2", -3),
+    ("-7 % 2", -1), ("defined(A) && defined B", 1), ("(1 << 4) | 1", 17), ("0x10", 16),
+    ("defined(C)", 0), ("C", None), ("F(1)", None), ("1 / 0", None),
+])
+def test_preprocessor_conditions(expr, value):
+    env = {"A": "2", "B": "A", "F": checks._FUNCLIKE}
+    try:
+        got = checks._pp_eval(expr, env, strict=True)
+    except checks._PPUnknown:
+        got = None
+    assert got == value
+
+
+def test_glslang_gets_shared_renamed_with_columns_kept():
+    src, stand_in = lint.glslang_source("float shared; // shared\nfloat sharedX;")
+    assert stand_in is not None and len(stand_in) == len("shared")
+    assert src == f"float {stand_in}; // {stand_in}\nfloat sharedX;"
+    assert lint.glslang_source("float x;") == ("float x;", None)
