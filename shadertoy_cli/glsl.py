@@ -102,6 +102,7 @@ _QUALIFIERS = {"highp", "mediump", "lowp", "precise", "invariant", "flat", "smoo
                "centroid"}
 _SKIP_QUALIFIERS = {"const", "uniform", "in", "out", "inout", "attribute", "varying", "buffer",
                     "shared", "layout"}
+_PARAM_QUALIFIERS = {"in", "out", "inout", "const"}
 _STATEMENT_KEYWORDS = {"return", "if", "else", "for", "while", "do", "switch", "case",
                        "default", "break", "continue", "discard", "struct", "precision"}
 
@@ -396,11 +397,17 @@ class _ZeroInit:
             k += 1
         if k + 1 >= len(toks) or toks[k + 1].text != "{":
             return
-        for p in params:
+        for index, p in enumerate(params):
             words = [t.text for t in p]
+            rest = [w for w in words if w not in _QUALIFIERS and w not in _PARAM_QUALIFIERS]
+            if len(rest) == 1 and self.is_type(rest[0]):
+                # an unnamed parameter in a definition: ANGLE accepts it, Mesa does not
+                # ("formal parameter lacks a name"); the body cannot use it, so name it
+                name = f"_st_unnamed{index}"
+                self.insert_after(p[-1], f" {name}")
+                rest.append(name)
             if "out" not in words:
                 continue
-            rest = [w for w in words if w not in _QUALIFIERS and w != "out"]
             if len(rest) >= 2 and self.is_type(rest[0]):
                 array = None
                 if "[" in rest:

@@ -60,3 +60,10 @@ def test_non_void_functions_get_angles_default_return():
     assert "float f(float x) { if (x > 0.0) return 1.0; return 0.0; }" in out
     assert "S g() { return S(1.0); }" in out  # ends in a return: left alone, as ANGLE does
     assert "void h() { }" in out and "vec3 k(vec3 p);" in out
+
+
+def test_unnamed_parameters_of_definitions_get_names():
+    out = z("void mainImage(out vec4, in vec2)\n{\n}\nvoid g(void) { }\nvec3 h(vec3);\n")
+    assert out.startswith("void mainImage(out vec4 _st_unnamed0, in vec2 _st_unnamed1)\n"
+                          "{ _st_unnamed0 = vec4(0.0);\n}")
+    assert "void g(void) { }" in out and "vec3 h(vec3);" in out  # prototypes may stay unnamed

@@ -149,3 +149,9 @@ def test_falling_off_a_function_returns_zero_as_in_webgl():
                          "void mainImage(out vec4 o, in vec2 u) { o = vec4(f(u.x / iResolution.x)); }\n")
     a = render_frame(s, (8, 2))
     assert [int(v) for v in a[0, :, 0]] == [0, 0, 0, 0, 255, 255, 255, 255]
+
+
+def test_main_image_with_unnamed_parameters_renders_as_in_webgl():
+    # legal GLSL that ANGLE accepts and Mesa refuses without the rewrite: the wrapper's black
+    a = render_frame(Shader.from_code("void mainImage(out vec4, in vec2)\n{\n}\n"), (2, 2))
+    assert np.all(a == (0, 0, 0, 255))

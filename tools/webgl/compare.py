@@ -67,6 +67,9 @@ KNOWN: dict[str, tuple[str, float, int]] = {
                          "tanh(O*O) of the glow's hot pixels reads 0 in WebGL2 here; a real GPU "
                          "and llvmpipe give 1. With tanh(min(O*O, 80.)) it matches (max 5)",
                          3.0, 255),
+    "probe-div_zero_const": ("integer division by zero is undefined in GLSL ES 3.00 (section "
+                             "5.9): ANGLE folds the constant 1/0 to INT_MAX, Mesa to 0; a shader "
+                             "relying on either is wrong everywhere; not emulated", 100.0, 255),
 }
 
 
