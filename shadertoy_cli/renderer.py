@@ -25,7 +25,7 @@ from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import VERTEX_SHADER, Assembled, assemble, check_entry_point
-from shadertoy_cli.uniforms import PassContext, values_for
+from shadertoy_cli.uniforms import BY_NAME, PassContext, values_for
 
 #: Debian packages that provide EGL + Mesa's llvmpipe.
 GL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1"
@@ -108,13 +108,12 @@ def parse_gl_log(log: str, assembled: Assembled) -> list[Diagnostic]:
     return out
 
 
-def _write_uniform(u: Any, value: object) -> None:
-    """Set a uniform; arrays are cut to the elements the compiler kept (it drops unused ones)."""
-    if isinstance(value, tuple) and value and isinstance(value[0], (tuple, float, int)) and \
-            getattr(u, "array_length", 1) > 1 or (isinstance(value, tuple) and value and
-                                                   isinstance(value[0], tuple)):
+def _write_uniform(u: Any, name: str, value: object) -> None:
+    """Set a uniform. Arrays (``Uniform.array`` in the table) are written as raw floats, cut to
+    the elements the compiler kept: it drops trailing elements a shader never reads."""
+    if BY_NAME[name].array:
         n = max(1, getattr(u, "array_length", 1))
-        u.write(np.array(value[:n], dtype="f4").tobytes())
+        u.write(np.array(value, dtype="f4")[:n].tobytes())
     else:
         u.value = value
 
@@ -395,7 +394,7 @@ class Renderer(GLOwner):
         for name, value in values_for(kind, inputs, pctx).items():
             if name not in prog:
                 continue
-            _write_uniform(prog[name], value)
+            _write_uniform(prog[name], name, value)
 
     def draw(self, inputs: FrameInputs) -> None:
         """Draw one frame: every pass in the site's order (no readback)."""
@@ -504,7 +503,7 @@ class SoundRenderer(GLOwner):
         pctx = PassContext(SOUND_BLOCK, SOUND_BLOCK, sample_offset=offset)
         for name, value in values_for(PassKind.SOUND, inputs, pctx).items():
             if name in self.program:
-                _write_uniform(self.program[name], value)
+                _write_uniform(self.program[name], name, value)
         self.fbo.use()
         self.ctx.viewport = (0, 0, SOUND_BLOCK, SOUND_BLOCK)
         self.vao.render(self._gl_strip())

@@ -155,3 +155,9 @@ def test_main_image_with_unnamed_parameters_renders_as_in_webgl():
     # legal GLSL that ANGLE accepts and Mesa refuses without the rewrite: the wrapper's black
     a = render_frame(Shader.from_code("void mainImage(out vec4, in vec2)\n{\n}\n"), (2, 2))
     assert np.all(a == (0, 0, 0, 255))
+
+
+@pytest.mark.parametrize("expr", ["iChannelTime[0]", "iChannelTime[3]", "iChannelResolution[0].x",
+                                  "iChannelResolution[2].y + iChannelTime[1]"])
+def test_array_uniforms_work_whatever_elements_the_compiler_keeps(expr):
+    assert values(f"c = vec4({expr});")[0, 0, 0] == 0.0  # no channels bound: all zero
