@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from shadertoy_cli import __version__, checks, glslang
+from shadertoy_cli.analysis import is_word
 from shadertoy_cli.errors import Diagnostic, ShadertoyError
 from shadertoy_cli.passes import ENTRY_POINTS, PASS_FILES, Pass, PassKind
 from shadertoy_cli.shader import Shader, load_folder, load_shader, read_source
@@ -156,7 +157,7 @@ def needs_link(analyses: Sequence[checks.Analysis]) -> bool:
                 i = code.find(name, s, e)
                 while i >= 0:
                     j = i + len(name)
-                    if not checks._is_word(code[i - 1]) and code[j:j + 40].lstrip()[:1] == "(":
+                    if not is_word(code[i - 1]) and code[j:j + 40].lstrip()[:1] == "(":
                         return True
                     i = code.find(name, j, e)
     return False

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from shadertoy_cli import checks, lint
+from shadertoy_cli import checks, lint, preprocessor
 from shadertoy_cli.cli import cli
 from shadertoy_cli.passes import Pass, PassKind
 
@@ -268,10 +268,10 @@ def test_branches_on_commons_macros_are_not_judged():
     ("defined(C)", 0), ("C", None), ("F(1)", None), ("1 / 0", None),
 ])
 def test_preprocessor_conditions(expr, value):
-    env = {"A": "2", "B": "A", "F": checks._FUNCLIKE}
+    env = {"A": "2", "B": "A", "F": preprocessor.FUNCLIKE}
     try:
-        got = checks._pp_eval(expr, env, strict=True)
-    except checks._PPUnknown:
+        got = preprocessor.evaluate(expr, env, strict=True)
+    except preprocessor.Undecidable:
         got = None
     assert got == value
 
