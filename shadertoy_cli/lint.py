@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+from concurrent.futures import ThreadPoolExecutor
 import re
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -376,18 +377,29 @@ def lint_shaders(shaders: Sequence[Shader], *, jobs: int | None = None,
                  manifest: bool | None = None) -> list[list[Diagnostic]]:
     """Diagnostics of each shader: site checks and glslang's verdict, merged."""
     validator = validator or glslang.find_validator()
-    units: list[_Unit] = []
-    site: list[list[Diagnostic]] = []
-    for i, sh in enumerate(shaders):
-        us = _units(i, sh)
-        units += us
-        analyses = {u.pass_.name: u.analyses[-1] for u in us}
-        diags = [d for name, p in sh.passes.items()
-                 for d in checks.site_checks(p, sh, analysis=analyses[name])]
-        site.append(diags + checks.channel_checks(sh, manifest))
+    jobs = jobs or os.cpu_count() or 1
+    per_shader = [_units(i, sh) for i, sh in enumerate(shaders)]
+    units: list[_Unit] = [u for us in per_shader for u in us]
     sources = [glslang_source(u.assembled.source) for u in units]
-    gl_units = [glslang.Unit(src, needs_link(u.analyses)) for u, (src, _) in zip(units, sources)]
-    messages = validator.run(gl_units, jobs or os.cpu_count() or 1)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        # glslang works in subprocesses: compile everything at once, and meanwhile do our own
+        # checks and find the few passes whose link stage could fail (they need the code's
+        # analysis, which takes as long as the compile)
+        compiled_all = pool.submit(validator.run, [glslang.Unit(src) for src, _ in sources],
+                                   max(1, jobs - 1))  # a core is left for our checks
+        link = [i for i, u in enumerate(units) if needs_link(u.analyses)]
+        linked = pool.submit(validator.run, [glslang.Unit(sources[i][0], True) for i in link],
+                             jobs) if link else None
+        site: list[list[Diagnostic]] = []
+        for sh, us in zip(shaders, per_shader):
+            analyses = {u.pass_.name: u.analyses[-1] for u in us}
+            diags = [d for name, p in sh.passes.items()
+                     for d in checks.site_checks(p, sh, analysis=analyses[name])]
+            site.append(diags + checks.channel_checks(sh, manifest))
+        messages = compiled_all.result()
+        if linked is not None:  # a link run reports the compile's messages too
+            for i, msgs in zip(link, linked.result()):
+                messages[i] = msgs
     compiled: list[list[Diagnostic]] = [[] for _ in shaders]
     for u, msgs, (_, stand_in) in zip(units, messages, sources):
         compiled[u.shader_index] += _compiler_diags(u, _restore_names(msgs, stand_in))
