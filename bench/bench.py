@@ -159,8 +159,6 @@ def _blur(a: np.ndarray, k: int = 7) -> np.ndarray:
 
 
 def bench_gif_encoders(tmp: Path) -> dict:
-    from PIL import Image
-
     shader = load_shader(ROOT / "shaders" / "marcher.glsl")
     frames = [a.copy() for a in iter_frames(shader, SIZE, timeline(count=20, fps=FPS))]
     grad = _gradient()

@@ -6,7 +6,6 @@ Nothing here renders, assembles or compares by itself; see the modules it import
 from __future__ import annotations
 
 import datetime as dt
-import functools
 import sys
 from typing import Any, Callable
 

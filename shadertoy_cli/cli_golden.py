@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 import click
 
-from shadertoy_cli import golden
+from shadertoy_cli import golden, golden_manifest, golden_report
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -43,9 +43,9 @@ def register(cli: click.Group) -> None:
 
         Exit status: 0 when every frame passes, 1 on a mismatch, a missing or unreadable
         reference or a shader that fails to render, 2 on a usage or manifest error."""
-        cases = golden.select(golden.collect(targets or (".",)), only)
+        cases = golden_manifest.select(golden_manifest.collect(targets or (".",)), only)
 
-        def show(res: golden.FrameResult) -> None:
+        def show(res: golden_report.FrameResult) -> None:
             if res.passed:
                 if verbose:
                     click.echo(f"ok       {res.case.name} {res.frame.label}")
@@ -76,7 +76,7 @@ def register(cli: click.Group) -> None:
 
         Reports each reference it added or changed (with the metrics of the change); every
         case is rendered before anything is written."""
-        cases = golden.select(golden.collect(targets or (".",)), only)
+        cases = golden_manifest.select(golden_manifest.collect(targets or (".",)), only)
         counts: dict[str, int] = {}
 
         def show(res: golden.UpdateResult) -> None:

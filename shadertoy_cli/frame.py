@@ -7,7 +7,7 @@ inputs always give the same picture.
 from __future__ import annotations
 
 import datetime as _dt
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 #: iDate used when none is given: a fixed instant, so renders are reproducible.
 DEFAULT_DATE = _dt.datetime(2025, 1, 1, 12, 0, 0)
@@ -43,9 +43,6 @@ class FrameInputs:
     @property
     def date_value(self) -> tuple[float, float, float, float]:
         return date_uniform(self.date + _dt.timedelta(seconds=self.time))
-
-    def at(self, *, time: float, frame: int) -> "FrameInputs":
-        return replace(self, time=time, frame=frame)
 
 
 def single_frame(

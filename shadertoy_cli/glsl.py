@@ -232,8 +232,6 @@ class _ZeroInit:
                 pending_out_params = []
                 if paren == 0:
                     self.pending_return = None
-            elif t.text == ")" or t.text == ":":
-                pass
             i += 1
         return self.insertions
 
@@ -296,14 +294,14 @@ class _ZeroInit:
             return None
         # declarators
         while j < n and toks[j].kind == "ident":
-            name_tok = toks[j]
+            name_at = j
             j += 1
             j, array = self.skip_brackets(j)
             last = toks[j - 1]
             if j < n and toks[j].text == "=":
                 j = self.skip_initializer(j + 1)
-                if skip and toks[i].text == "const" and array is None:
-                    self.note_const(type_name, name_tok, i, j)
+                if skip and toks[i].text == "const" and array is None and type_name == "int":
+                    self.note_int_const(name_at)
             elif not skip:
                 z = self.zero(type_name, array)
                 if z is not None:
@@ -316,15 +314,13 @@ class _ZeroInit:
             return j + 1
         return None
 
-    def note_const(self, type_name: str, name_tok: Token, start: int, end: int) -> None:
-        if type_name != "int":
-            return
-        idx = self.toks.index(name_tok)
-        if idx + 2 < len(self.toks) and self.toks[idx + 1].text == "=" and \
-                self.toks[idx + 2].kind == "number" and idx + 3 < len(self.toks) and \
-                self.toks[idx + 3].text in (";", ","):
+    def note_int_const(self, name_at: int) -> None:
+        """Remember ``const int N = <literal>;`` so ``float a[N];`` can be zeroed."""
+        toks = self.toks
+        if name_at + 3 < len(toks) and toks[name_at + 1].text == "=" and \
+                toks[name_at + 2].kind == "number" and toks[name_at + 3].text in (";", ","):
             try:
-                self.int_consts[name_tok.text] = int(self.toks[idx + 2].text)
+                self.int_consts[toks[name_at].text] = int(toks[name_at + 2].text)
             except ValueError:
                 pass
 

@@ -19,14 +19,11 @@ import numpy as np
 
 from shadertoy_cli import compare, output
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError
-from shadertoy_cli.frame import DEFAULT_FPS  # noqa: F401  (golden.DEFAULT_FPS)
-from shadertoy_cli.golden_manifest import (  # noqa: F401  (re-exported)
-    CASE_KEYS, CHAPTER_TOML, DEFAULT_SIZE, FRAME_KEYS, MANIFEST_NAME, REFERENCE_DIR, TOP_KEYS,
-    Case, FrameSpec, Manifest, ManifestError, collect, load_chapter, load_manifest, select)
-from shadertoy_cli.golden_references import (  # noqa: F401  (re-exported)
-    PNG_SIGNATURE, read_reference, read_sidecar, renderer_name, sidecar_path, write_reference)
-from shadertoy_cli.golden_report import (  # noqa: F401  (re-exported)
-    CheckReport, FrameResult, ensure_dir, markdown_report, write_report)
+from shadertoy_cli.golden_manifest import Case, FrameSpec
+from shadertoy_cli.golden_references import (read_reference, read_sidecar, renderer_name,
+                                             write_reference)
+from shadertoy_cli.golden_report import (CheckReport, FrameResult, ensure_dir, markdown_report,
+                                         write_report)
 
 DEFAULT_RESULTS = "golden-results"
 

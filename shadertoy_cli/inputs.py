@@ -14,6 +14,7 @@ import numpy as np
 from shadertoy_cli.errors import InputError
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.manifest import KeyEvent, Manifest, MouseEvent
+from shadertoy_cli.output import read_image
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bmp", ".tga",
                   ".webp", ".gif"}
@@ -23,24 +24,8 @@ MAX_TEXTURE = 8192
 def read_rgba(path: str | Path) -> np.ndarray:
     """An image file as (h, w, 4) RGBA, row 0 = top of the file; uint8 for 8-bit files, float32
     otherwise. Grey becomes (g, g, g, 1), RGB gets alpha 1, as a browser decodes images."""
-    import OpenImageIO as oiio
-
-    inp = oiio.ImageInput.open(str(path))
-    if inp is None:
-        raise InputError(f"{path}: error: cannot read image: {oiio.geterror().strip()}")
-    try:
-        spec = inp.spec()
-        if spec.width > MAX_TEXTURE or spec.height > MAX_TEXTURE:
-            raise InputError(f"{path}: error: image is {spec.width}x{spec.height}; at most "
-                             f"{MAX_TEXTURE} each side")
-        eight_bit = spec.format == oiio.UINT8
-        data = inp.read_image(0, 0, 0, spec.nchannels, oiio.UINT8 if eight_bit else oiio.FLOAT)
-        if data is None:
-            raise InputError(f"{path}: error: cannot read image: {inp.geterror().strip()}")
-    finally:
-        inp.close()
-    a = np.asarray(data).reshape(spec.height, spec.width, spec.nchannels)
-    one = 255 if eight_bit else 1.0
+    a = read_image(path, max_side=MAX_TEXTURE)
+    one = 255 if a.dtype == np.uint8 else 1.0
     c = a.shape[2]
     if c == 1:
         a = np.concatenate([a, a, a, np.full_like(a, one)], axis=2)

@@ -9,15 +9,17 @@ from __future__ import annotations
 import datetime as dt
 import shutil
 import subprocess
+from pathlib import Path
 from dataclasses import dataclass
 from typing import BinaryIO, Callable
 
-from shadertoy_cli import __version__, inputs, output, sound
+from shadertoy_cli import __version__, output, sound
 from shadertoy_cli.chapters import find_chapter
 from shadertoy_cli.errors import UsageError
-from shadertoy_cli.frame import DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count, single_frame, timeline
-from shadertoy_cli.render import (DEFAULT_TIMEOUT, iter_frames, needs_history,
-                                  render_sound_blocks, with_history)
+from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
+                                 single_frame, timeline)
+from shadertoy_cli.render import (DEFAULT_TIMEOUT, iter_frames, plan_frames,
+                                  render_sound_blocks)
 from shadertoy_cli.shader import Shader, load_shader
 
 DEFAULT_SIZE = (640, 360)
@@ -60,13 +62,9 @@ class ResolvedJob:
 def resolve(job: RenderJob) -> ResolvedJob:
     """Fill in defaults (from the chapter, when one is named) and check the options fit."""
     shader = load_shader(job.shader)
-    chapter = find_chapter(job.shader) if not shader.path.endswith(".glsl") else None
-    if chapter is None:
-        from pathlib import Path
-
-        p = Path(shader.path)
-        if (p / "chapter.toml").is_file():
-            chapter = find_chapter(p.name)
+    # a chapter's folder, whether it was named by number, slug or path, gives the defaults
+    folder = Path(shader.path)
+    chapter = find_chapter(folder.name) if (folder / "chapter.toml").is_file() else None
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
     if spec.kind == "wav":
@@ -104,11 +102,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is None and job.frame is None:
             t = chapter.still_time if chapter else 0.0
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
-    emit = [True] * len(frames)
-    if needs_history(shader):
-        # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
-        frames, emit = with_history(frames)
-    frames = inputs.apply_script(shader.manifest, frames)
+    # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
+    frames, emit = plan_frames(shader, frames)
     return ResolvedJob(shader, spec, size, frames, emit, fps)
 
 

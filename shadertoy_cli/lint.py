@@ -26,7 +26,7 @@ from typing import Iterable, Sequence
 from shadertoy_cli import __version__, checks, glslang
 from shadertoy_cli.analysis import is_word
 from shadertoy_cli.errors import Diagnostic, ShadertoyError
-from shadertoy_cli.passes import ENTRY_POINTS, PASS_FILES, Pass, PassKind
+from shadertoy_cli.passes import PASS_FILES, Pass, PassKind
 from shadertoy_cli.shader import Shader, load_folder, load_shader, read_source
 from shadertoy_cli.source import Assembled, assemble
 

@@ -8,17 +8,16 @@ half-written file and never replaces an existing one.
 from __future__ import annotations
 
 import contextlib
-import io
 import os
 import re
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO, Iterable, Iterator
+from typing import BinaryIO, Iterator
 
 import numpy as np
 
-from shadertoy_cli.errors import OutputError, UsageError
+from shadertoy_cli.errors import InputError, OutputError, UsageError
 
 STILL_EXTENSIONS = {".png", ".exr", ".jpg", ".jpeg"}
 ANIMATION_EXTENSIONS = {".gif"}
@@ -175,19 +174,24 @@ def png_bytes(arr: np.ndarray) -> bytes:
         os.unlink(tmp)
 
 
-def read_image(path: str | os.PathLike[str]) -> np.ndarray:
-    """An image file as an (h, w, c) array (uint8 for 8-bit files, float32 otherwise)."""
+def read_image(path: str | os.PathLike[str], *, max_side: int | None = None) -> np.ndarray:
+    """An image file as an (h, w, c) array (uint8 for 8-bit files, float32 otherwise).
+
+    ``max_side`` refuses larger images before decoding them."""
     import OpenImageIO as oiio
 
     inp = oiio.ImageInput.open(str(path))
     if inp is None:
-        raise OutputError(f"{path}: error: cannot read image: {oiio.geterror().strip()}")
+        raise InputError(f"{path}: error: cannot read image: {oiio.geterror().strip()}")
     try:
         spec = inp.spec()
+        if max_side is not None and max(spec.width, spec.height) > max_side:
+            raise InputError(f"{path}: error: image is {spec.width}x{spec.height}; at most "
+                             f"{max_side} each side")
         fmt = oiio.UINT8 if spec.format == oiio.UINT8 else oiio.FLOAT
         data = inp.read_image(fmt)
         if data is None:
-            raise OutputError(f"{path}: error: cannot read image: {inp.geterror().strip()}")
+            raise InputError(f"{path}: error: cannot read image: {inp.geterror().strip()}")
     finally:
         inp.close()
     return np.asarray(data).reshape(spec.height, spec.width, spec.nchannels)

@@ -17,8 +17,9 @@ from typing import Any, Sequence
 
 import pytest
 
-from shadertoy_cli import compare
+from shadertoy_cli import compare, golden_manifest
 from shadertoy_cli import golden as core
+from shadertoy_cli.frame import DEFAULT_FPS
 from shadertoy_cli.errors import ShadertoyError
 
 
@@ -44,8 +45,8 @@ class GoldenFixture:
 
     def case(self, shader: str | Path, *, name: str | None = None, time: float | None = None,
              frame: int | None = None, times: Sequence[float] = (),
-             frames: Sequence[int] = (), fps: float = core.DEFAULT_FPS,
-             size: tuple[int, int] = core.DEFAULT_SIZE,
+             frames: Sequence[int] = (), fps: float = DEFAULT_FPS,
+             size: tuple[int, int] = golden_manifest.DEFAULT_SIZE,
              mouse: Sequence[float] | None = None, references: str | Path | None = None,
              **tolerance: Any) -> core.Case:
         """The :class:`core.Case` that :meth:`check` runs (same arguments)."""
@@ -66,7 +67,7 @@ class GoldenFixture:
                 name += f"-{self._calls}"
         p = Path(shader)
         spec = str(p if p.is_absolute() or not (self._base / p).exists() else self._base / p)
-        refs = Path(references) if references is not None else Path(core.REFERENCE_DIR)
+        refs = Path(references) if references is not None else Path(golden_manifest.REFERENCE_DIR)
         m = [float(v) for v in mouse] if mouse is not None else [0.0, 0.0, 0.0, 0.0]
         if len(m) == 2:
             m = [m[0], m[1], m[0], -m[1]]

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import atexit
 import multiprocessing as mp
-import os
 import sys
 import time
 import traceback
@@ -228,6 +227,19 @@ def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list
     return out, emit
 
 
+def plan_frames(shader: Shader,
+                frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
+    """What to draw for ``frames``: with buffers, every frame from 0 (those asked for flagged
+    True, the rest only advance the state); and the manifest's scripted input applied."""
+    from shadertoy_cli.inputs import apply_script
+
+    if needs_history(shader):
+        drawn, emit = with_history(frames)
+    else:
+        drawn, emit = list(frames), [True] * len(frames)
+    return apply_script(shader.manifest, drawn), emit
+
+
 def iter_frames(
     shader: Shader,
     size: tuple[int, int],
@@ -255,16 +267,9 @@ def iter_frames(
     w, h = _check_size(size)
     frames = list(frames)
     if emit is None:
-        from shadertoy_cli.inputs import apply_script
-
         asked = frames
-        if needs_history(shader):
-            frames, emit = with_history(frames)
-        else:
-            emit = [True] * len(frames)
-        frames = apply_script(shader.manifest, frames)
-        if needs_history(shader) and [f.frame for f in asked] != [
-                f.frame for f, e in zip(frames, emit) if e]:
+        frames, emit = plan_frames(shader, frames)
+        if [f.frame for f in asked] != [f.frame for f, e in zip(frames, emit) if e]:
             # asked out of order or twice: simulate once, hand back in the order asked
             got = {}
             for f, arr in zip([f for f, e in zip(frames, emit) if e],

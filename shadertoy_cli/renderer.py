@@ -146,6 +146,13 @@ class GLOwner:
         self._objects.append(obj)
         return obj
 
+    @property
+    def _gl(self) -> Any:
+        """The moderngl module (imported only in the process that does GL work)."""
+        import moderngl
+
+        return moderngl
+
     def close(self) -> None:
         for obj in reversed(self._objects):
             try:
@@ -273,12 +280,6 @@ class Renderer(GLOwner):
                 pg.bindings.append((i, ch))
         self.keyboard = self._keep(self.ctx.texture((256, 3), 1, dtype="f1"))
         self.keyboard.filter = (self._gl.NEAREST, self._gl.NEAREST)
-
-    @property
-    def _gl(self) -> Any:
-        import moderngl
-
-        return moderngl
 
     def _double(self, size: tuple[int, int], dtype: str) -> _Target:
         texs, fbos = [], []
@@ -506,12 +507,6 @@ class SoundRenderer(GLOwner):
                 _write_uniform(self.program[name], name, value)
         self.fbo.use()
         self.ctx.viewport = (0, 0, SOUND_BLOCK, SOUND_BLOCK)
-        self.vao.render(self._gl_strip())
+        self.vao.render(self._gl.TRIANGLE_STRIP)
         data = self.fbo.read(components=4, dtype="f1")
         return np.frombuffer(data, np.uint8).reshape(SOUND_BLOCK * SOUND_BLOCK, 4)
-
-    @staticmethod
-    def _gl_strip() -> int:
-        import moderngl
-
-        return moderngl.TRIANGLE_STRIP

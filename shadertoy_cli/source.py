@@ -8,7 +8,7 @@ Pure: strings in, strings out; never imports moderngl. The renderer and the lint
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from shadertoy_cli import glsl
 from shadertoy_cli.errors import Diagnostic
@@ -223,9 +223,6 @@ def assemble(
             code, ins = glsl.zero_init(code)
             insertions = tuple(ins)
         text = code if code.endswith("\n") else code + "\n"
-        if src is common:
-            # the site adds a newline after Common; ours already ends with one
-            pass
         segments.append(Segment(line, _line_count(src.code), src.path, insertions, src.code))
         parts.append(text)
         line += text.count("\n")

@@ -79,8 +79,7 @@ def uniforms_for(kind: PassKind) -> tuple[Uniform, ...]:
         return tuple(BY_NAME[n] for n in _SOUND_ORDER)
     if kind is PassKind.COMMON:
         return tuple(BY_NAME[n] for n in _COMMON_ORDER)
-    return tuple(u for u in UNIFORMS if kind in u.passes and u.name not in
-                 ("iTimeOffset", "iSampleOffset"))
+    return tuple(u for u in UNIFORMS if kind in u.passes)
 
 
 def values_for(kind: PassKind, inputs: FrameInputs, ctx: PassContext) -> dict[str, object]:

@@ -405,7 +405,7 @@ def test_11_marble_veins():
     # Only the sponge changes: the floor at the bottom corners is untouched.
     assert not changed[-10:, :10].any() and not changed[-10:, -10:].any()
     # Dark green veins run through pale stone.
-    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    r, g = img[..., 0], img[..., 1]
     veins = changed & (g > r + 8) & (luminance(img) < 170)
     assert 0.01 < veins.sum() / changed.sum() < 0.5
     # Turbulence bends the veins: straight stripes give a different picture.

@@ -4,7 +4,6 @@ input. Everything runs glslangValidator for real (Debian glslang-tools)."""
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import textwrap
 from pathlib import Path
@@ -141,7 +140,7 @@ def test_site_check_replaces_the_compilers_message_on_the_same_line(tmp_path):
 
 
 def test_local_names_shadowing_wrapper_names_are_fine(tmp_path):
-    f = write(tmp_path / "buffer_a.glsl", """
+    write(tmp_path / "buffer_a.glsl", """
         void mainImage(out vec4 fragColor, in vec2 fragCoord)
         {
             vec4 outColor = vec4(1.0);   // a local: shadows the wrapper's output, legal

@@ -39,7 +39,7 @@ from browser import WebGL, uniforms_js  # noqa: E402
 
 from shadertoy_cli import lint  # noqa: E402
 from shadertoy_cli.chapters import list_chapters  # noqa: E402
-from shadertoy_cli.errors import CompileError, Diagnostic  # noqa: E402
+from shadertoy_cli.errors import Diagnostic  # noqa: E402
 from shadertoy_cli.frame import FrameInputs, single_frame  # noqa: E402
 from shadertoy_cli.passes import PassKind  # noqa: E402
 from shadertoy_cli.render import render_frame  # noqa: E402
