@@ -33,12 +33,10 @@ DEFAULT_RESULTS = "golden-results"
 
 def render_case(case: Case, timeout: float | None = None) -> list[np.ndarray]:
     """Every frame of ``case`` (one compile); raises the renderer's errors."""
-    from shadertoy_cli import checks
     from shadertoy_cli.render import DEFAULT_TIMEOUT, render_frames
     from shadertoy_cli.shader import load_shader
 
     shader = load_shader(case.shader)
-    checks.precheck(shader)
     return render_frames(shader, case.size, [f.inputs(case.mouse) for f in case.frames],
                          timeout=timeout or DEFAULT_TIMEOUT)
 

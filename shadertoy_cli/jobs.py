@@ -113,9 +113,6 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     r = resolve(job)
     spec = r.spec
     output.check_target(spec)
-    from shadertoy_cli import checks
-
-    checks.precheck(r.shader)
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),

@@ -20,7 +20,7 @@ from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
 
-from shadertoy_cli import errors
+from shadertoy_cli import checks, errors
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.shader import Shader
 
@@ -282,6 +282,7 @@ def iter_frames(
                 yield got[f.frame]
             return
     emit = list(emit)
+    checks.precheck(shader)  # the site's rules first, in the same words as `shadertoy lint`
     req = RenderRequest(shader, (w, h), tuple(frames), tuple(emit), float_output, zero_init,
                         draw_only, stand_in, cube_size)
     # a deadline per emitted frame covers the frames drawn silently before it
@@ -349,6 +350,7 @@ def render_frames(shader: Shader, size: tuple[int, int], frames: Iterable[FrameI
 def render_sound_blocks(shader: Shader, blocks: int, inputs: FrameInputs = FrameInputs(), *,
                         timeout: float | None = DEFAULT_TIMEOUT) -> Iterator[np.ndarray]:
     """The Sound pass's first ``blocks`` 512x512 blocks as (512*512, 4) uint8 arrays."""
+    checks.precheck(shader)
     worker = _get_worker()
     worker.conn.send(("sound", shader, blocks, inputs))
     done = False

@@ -161,3 +161,14 @@ def test_main_image_with_unnamed_parameters_renders_as_in_webgl():
                                   "iChannelResolution[2].y + iChannelTime[1]"])
 def test_array_uniforms_work_whatever_elements_the_compiler_keeps(expr):
     assert values(f"c = vec4({expr});")[0, 0, 0] == 0.0  # no channels bound: all zero
+
+
+def test_the_render_api_reports_the_sites_rules_as_lint_does():
+    from shadertoy_cli import checks
+
+    s = Shader.from_code("#version 300 es\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n",
+                         "v.glsl")
+    with pytest.raises(errors.CompileError) as e:
+        render_frame(s, (2, 2))
+    assert e.value.diagnostics == [d for d in checks.site_checks(s.image) if d.severity == "error"]
+    assert e.value.diagnostics[0].code == "ST001"
