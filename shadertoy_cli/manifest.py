@@ -241,7 +241,7 @@ def _toml_value(v: Any) -> str:
 def channel_table(ch: ChannelInput, folder: Path) -> dict[str, Any]:
     """The manifest table for one channel (paths made relative to ``folder``)."""
     t: dict[str, Any]
-    if ch.kind in (InputKind.BUFFER,) or (ch.kind is InputKind.CUBEMAP and ch.source == "Cube A"):
+    if ch.kind is InputKind.BUFFER or (ch.kind is InputKind.CUBEMAP and ch.source == "Cube A"):
         t = {"pass": ch.source}
     elif ch.kind is InputKind.KEYBOARD:
         t = {"keyboard": True}
@@ -250,9 +250,8 @@ def channel_table(ch: ChannelInput, folder: Path) -> dict[str, Any]:
     else:
         key = {InputKind.TEXTURE: "texture", InputKind.CUBEMAP: "cubemap",
                InputKind.VOLUME: "volume"}[ch.kind]
-        src = Path(ch.source)
-        t = {key: (src.relative_to(folder) if src.is_absolute() or str(src).startswith(
-            str(folder)) else src).as_posix()}
+        src = Path(ch.source)  # loaded as folder / relative path
+        t = {key: (src.relative_to(folder) if src.is_relative_to(folder) else src).as_posix()}
     s = ch.sampler
     t.update(filter=s.filter, wrap=s.wrap, vflip=s.vflip, srgb=s.srgb)
     return t
