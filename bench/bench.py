@@ -63,10 +63,12 @@ def gif_job(shader, frames, path) -> float:
 
 def sequence_job(shader, frames, pattern) -> float:
     it = iter_frames(shader, SIZE, frames)
-    output.write_still(pattern % 0, next(it), fast=True)
+    seq = output.SequenceWriter(pattern)  # as `shadertoy render -o %04d.png`
+    seq.add(next(it))
     t0 = time.perf_counter()
-    for i, arr in enumerate(it, 1):
-        output.write_still(pattern % i, arr, fast=True)  # as `shadertoy render -o %04d.png`
+    for arr in it:
+        seq.add(arr)
+    seq.close()
     return (time.perf_counter() - t0) * len(frames) / (len(frames) - 1)
 
 

@@ -124,20 +124,19 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     total = sum(r.emit)
     written: list[str] = []
     if spec.kind == "gif":
-        gif = output.GifWriter(spec.target, r.fps)
-        for i, arr in enumerate(frames_iter, 1):
-            gif.add(arr)
-            if progress:
-                progress(i, total)
-        gif.close()
+        with output.GifWriter(spec.target, r.fps) as gif:  # encodes while the next is drawn
+            for i, arr in enumerate(frames_iter, 1):
+                gif.add(arr)
+                if progress:
+                    progress(i, total)
         written.append(spec.target)
     elif spec.kind == "sequence":
-        for i, arr in enumerate(frames_iter):
-            path = output.sequence_path(spec.target, i)
-            output.write_still(path, arr, fast=True)
-            written.append(path)
-            if progress:
-                progress(i + 1, total)
+        with output.SequenceWriter(spec.target) as seq:
+            for i, arr in enumerate(frames_iter, 1):
+                seq.add(arr)
+                if progress:
+                    progress(i, total)
+        written.extend(seq.written)
     elif spec.kind == "stdout":
         assert stdout is not None
         for i, arr in enumerate(frames_iter, 1):

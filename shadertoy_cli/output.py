@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import contextlib
 import os
+import queue
 import re
+import sys
 import tempfile
+import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO, Iterator
+from typing import Any, BinaryIO, Callable, Iterator
 
 import numpy as np
 
@@ -233,34 +236,188 @@ def quantize_frame(arr: np.ndarray, method: str = "fastoctree", dither: bool = T
     return img.quantize(palette=pal, dither=Image.Dither.FLOYDSTEINBERG)
 
 
-class GifWriter:
-    """Accumulates quantised frames and writes one looping GIF atomically at ``close()``.
+#: The niceness of the thread that encodes frames (Linux). On a CPU renderer such as llvmpipe the
+#: draw and the encoder share the cores; at equal priority the encoder preempts a rasterizer
+#: thread mid-pass and the whole pass waits for it (docs/bench.md measures this). Lower priority
+#: lets the encoder fill the time the draw leaves; on a GPU it changes nothing.
+ENCODER_NICE = 10
+#: Frames waiting for the encoder thread before :meth:`FrameWriter.add` blocks.
+ENCODER_QUEUE = 2
 
-    Frames are quantised as they arrive (see :func:`quantize_frame`), so encoding overlaps with
-    the renderer drawing the next frame."""
+
+class FrameWriter:
+    """Frames in, files out: a base that encodes on a thread of its own.
+
+    :meth:`add` hands a frame over and returns at once (blocking only while
+    :data:`ENCODER_QUEUE` frames wait), so the caller goes back to the renderer for the next
+    frame while this one is encoded. An error in the encoder comes back from the next
+    :meth:`add` or from :meth:`close`. Use it as a context manager: leaving the block normally
+    closes it, leaving on an exception abandons the output and writes nothing more."""
+
+    def __init__(self) -> None:
+        self._queue: queue.Queue = queue.Queue(ENCODER_QUEUE)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="shadertoy-encode", daemon=True)
+        self._thread.start()
+
+    def _encode(self, arr: np.ndarray) -> None:  # pragma: no cover - subclasses
+        raise NotImplementedError
+
+    def _finish(self) -> None:
+        """Runs on the caller's thread at :meth:`close`, after the last frame is encoded."""
+
+    def _run(self) -> None:
+        if sys.platform.startswith("linux"):  # there, niceness is per thread
+            with contextlib.suppress(OSError):
+                os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), ENCODER_NICE)
+        while True:
+            arr = self._queue.get()
+            if arr is None:
+                return
+            if self._error is None:
+                try:
+                    self._encode(arr)
+                except BaseException as e:  # handed to the caller's thread
+                    self._error = e
+
+    def _raise(self) -> None:
+        if self._error is not None:
+            e, self._error = self._error, None
+            raise e
+
+    def add(self, arr: np.ndarray) -> None:
+        """Queue one frame; the array must not be changed afterwards."""
+        self._raise()
+        self._queue.put(arr)
+
+    def _stop(self) -> None:
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+
+    def close(self) -> None:
+        """Encode what is queued, then write the output."""
+        self._stop()
+        self._raise()
+        self._finish()
+
+    def abort(self) -> None:
+        """Stop without writing anything more."""
+        self._error = self._error or OutputError("aborted")
+        self._stop()
+        self._error = None
+
+    def __enter__(self) -> "FrameWriter":
+        return self
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+class GifWriter(FrameWriter):
+    """A looping GIF, encoded as the frames arrive and written atomically at :meth:`close`.
+
+    Each frame is quantised (:func:`quantize_frame`) and LZW-encoded (Pillow's GIF encoder) as
+    soon as the next frame fixes its delay, so no encoding piles up at the end. A frame equal to
+    the one before lengthens that frame's delay instead; a frame that changes only in part is
+    stored as the rectangle that changed (the rest stays on screen: disposal 1). Delays are
+    whole centiseconds that keep to the true timeline (:func:`gif_delays_ms`)."""
 
     def __init__(self, path: str | os.PathLike[str], fps: float):
         self.path = str(path)
         self.fps = fps
-        self.frames: list = []
+        self.count = 0  # frames encoded
+        self.chunks: list[bytes] = []
+        self._header: list[bytes] | None = None
+        self._last: np.ndarray | None = None  # the last distinct frame, as given
+        self._pending: tuple | None = None  # (image, offset, first frame, last frame + 1)
+        super().__init__()
 
-    def add(self, arr: np.ndarray) -> None:
-        self.frames.append(quantize_frame(arr))
+    def _centiseconds(self, i: int) -> int:
+        return round(i * 100.0 / self.fps)
 
-    def close(self) -> None:
-        if not self.frames:
+    def _encode(self, arr: np.ndarray) -> None:
+        i = self.count
+        self.count += 1
+        last = self._last
+        if last is not None and last.shape != arr.shape:
+            raise OutputError(f"{self.path}: error: frame {i} is {arr.shape[1]}x{arr.shape[0]}, "
+                              f"the GIF is {last.shape[1]}x{last.shape[0]}")
+        box = _changed_box(last, arr)
+        if box is None:  # the same picture: the frame on screen stays longer
+            self._pending = self._pending[:3] + (i + 1,)
+            return
+        y0, y1, x0, x1 = box
+        image = quantize_frame(arr[y0:y1, x0:x1])
+        self._flush()
+        self._pending = (image, (x0, y0), i, i + 1)
+        self._last = arr
+
+    def _flush(self) -> None:
+        from PIL import GifImagePlugin
+
+        if self._pending is None:
+            return
+        image, offset, first, end = self._pending
+        if self._header is None:  # the first frame is whole: it sets the canvas
+            self._header = GifImagePlugin.getheader(image, info={"loop": 0})[0]
+        delay = max(1, self._centiseconds(end) - self._centiseconds(first)) * 10
+        self.chunks.extend(GifImagePlugin.getdata(image, offset, duration=delay, disposal=1,
+                                                  include_color_table=True))
+        self._pending = None
+
+    def _finish(self) -> None:
+        if not self.count:
             raise OutputError(f"{self.path}: error: no frames to write")
-        delays = gif_delays_ms(len(self.frames), self.fps)
+        self._flush()
+        assert self._header is not None
         with atomic_path(self.path) as tmp:
-            self.frames[0].save(tmp, format="GIF", save_all=True,
-                                append_images=self.frames[1:], duration=delays, loop=0,
-                                optimize=False, disposal=1)
+            with open(tmp, "wb") as f:
+                f.writelines(self._header)
+                f.writelines(self.chunks)
+                f.write(b";")  # the GIF trailer
+
+
+def _changed_box(before: np.ndarray | None, after: np.ndarray) -> tuple[int, int, int, int] | None:
+    """The rows y0:y1 and columns x0:x1 holding every pixel that differs, None when none does
+    (the whole frame when there is nothing before)."""
+    h, w = after.shape[:2]
+    if before is None:
+        return 0, h, 0, w
+    if after.dtype == np.uint8 and after.shape[2] == 4:  # a pixel as one uint32: 20x faster
+        before, after = (np.ascontiguousarray(a).view(np.uint32)[..., 0] for a in (before, after))
+    diff = before != after
+    if diff.ndim == 3:
+        diff = diff.any(axis=2)
+    rows = np.flatnonzero(diff.any(axis=1))
+    if not rows.size:
+        return None
+    cols = np.flatnonzero(diff[rows[0]:rows[-1] + 1].any(axis=0))
+    return int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
 
 
 # --- sequences and streams ------------------------------------------------------------------
 
 def sequence_path(pattern: str, index: int) -> str:
     return pattern % index
+
+
+class SequenceWriter(FrameWriter):
+    """Numbered stills from a printf pattern (``out/%04d.png``), frame 0 first, each written
+    atomically as it arrives (PNG at zlib level 1: these are intermediates for ffmpeg)."""
+
+    def __init__(self, pattern: str):
+        self.pattern = pattern
+        self.written: list[str] = []
+        super().__init__()
+
+    def _encode(self, arr: np.ndarray) -> None:
+        path = sequence_path(self.pattern, len(self.written))
+        write_still(path, arr, fast=True)
+        self.written.append(path)
 
 
 def write_raw(stream: BinaryIO, arr: np.ndarray) -> None:

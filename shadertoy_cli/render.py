@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import atexit
 import multiprocessing as mp
+import queue
 import sys
+import threading
 import time
 import traceback
 from dataclasses import dataclass, replace
@@ -62,11 +64,53 @@ class RenderRequest:
     cube_size: int = 1024
 
 
+#: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
+RUN_AHEAD_BYTES = 32 << 20
+
+
+class _Outbox:
+    """The worker's sending side: messages go out in order from a thread of their own.
+
+    A frame is far larger than the pipe's buffer, so sending it blocks until the parent has read
+    it all. Sent from the GL thread, that would stall drawing whenever the parent is busy
+    encoding; from here, the GL thread draws the next frames meanwhile (up to
+    :data:`RUN_AHEAD_BYTES` queued, and always at least one frame)."""
+
+    def __init__(self, conn: Any) -> None:
+        self.conn = conn
+        self.queue: queue.Queue = queue.Queue()
+        self.room = threading.Condition()
+        self.queued = 0
+        threading.Thread(target=self._run, name="shadertoy-send", daemon=True).start()
+
+    def send(self, msg: tuple, data: Any = None) -> None:
+        """Queue ``msg``, then ``data`` (bytes-like) as a raw message after it."""
+        size = memoryview(data).nbytes if data is not None else 0
+        with self.room:
+            self.room.wait_for(lambda: self.queued == 0 or self.queued + size <= RUN_AHEAD_BYTES)
+            self.queued += size
+        self.queue.put((msg, data, size))
+
+    def _run(self) -> None:
+        while True:
+            msg, data, size = self.queue.get()
+            try:
+                self.conn.send(msg)
+                if data is not None:
+                    self.conn.send_bytes(data)
+            except (OSError, ValueError):  # the parent has gone: nothing left to do
+                return
+            with self.room:
+                self.queued -= size
+                self.room.notify_all()
+
+
 def _worker_main(conn: Any) -> None:
     """Serve render jobs until the pipe closes. Owns the one GL context of the process."""
     from shadertoy_cli.renderer import Renderer, SoundRenderer, create_context, gl_info
 
     ctx = None
+    out = _Outbox(conn)
     while True:
         try:
             job = conn.recv()
@@ -80,17 +124,16 @@ def _worker_main(conn: Any) -> None:
             else:
                 ctx_s = 0.0
             if job[0] == "info":
-                conn.send(("info", gl_info(ctx)))
+                out.send(("info", gl_info(ctx)))
                 continue
             if job[0] == "sound":
                 _, shader, blocks, inputs = job
                 with SoundRenderer(shader, ctx=ctx) as snd:
-                    conn.send(("compiled", ctx_s, 0.0))
+                    out.send(("compiled", ctx_s, 0.0))
                     for b in range(blocks):
                         data = snd.block(b, inputs).tobytes()
-                        conn.send(("block",))
-                        conn.send_bytes(data)
-                conn.send(("done",))
+                        out.send(("block",), data)
+                out.send(("done",))
                 continue
             req: RenderRequest = job[1]
             t0 = time.perf_counter()
@@ -99,7 +142,7 @@ def _worker_main(conn: Any) -> None:
                           cube_size=req.cube_size) as r:
                 r.finish()
                 compile_s = time.perf_counter() - t0
-                conn.send(("compiled", ctx_s, compile_s))
+                out.send(("compiled", ctx_s, compile_s))
                 for inputs, emit in zip(req.frames, req.emit):
                     t1 = time.perf_counter()
                     r.draw(inputs)
@@ -108,19 +151,18 @@ def _worker_main(conn: Any) -> None:
                     r.finish()
                     t2 = time.perf_counter()
                     if req.draw_only:
-                        conn.send(("drawn", t2 - t1))
+                        out.send(("drawn", t2 - t1))
                         continue
-                    arr = r.read()
+                    arr = r.read()  # a fresh array: the outbox may hold it while we draw on
                     t3 = time.perf_counter()
-                    conn.send(("frame", t2 - t1, t3 - t2))  # header first: errors stay readable
-                    conn.send_bytes(arr.tobytes())
-            conn.send(("done",))
+                    out.send(("frame", t2 - t1, t3 - t2), memoryview(arr).cast("B"))
+            out.send(("done",))
         except errors.CompileError as e:
-            conn.send(("compile_error", e.diagnostics))
+            out.send(("compile_error", e.diagnostics))
         except errors.ShadertoyError as e:
-            conn.send(("error", type(e).__name__, str(e)))
+            out.send(("error", type(e).__name__, str(e)))
         except Exception as e:  # a bug: report with its traceback, keep serving
-            conn.send(("error", "ShadertoyError",
+            out.send(("error", "ShadertoyError",
                        f"internal error in the GL worker: {e!r}\n{traceback.format_exc()}"))
 
 
