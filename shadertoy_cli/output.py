@@ -206,12 +206,11 @@ def gif_delays_ms(count: int, fps: float) -> list[int]:
     """Per-frame delays for a GIF at ``fps``: GIF counts in centiseconds, so delays are whole
     multiples of 10 ms chosen so the running total stays on the true timeline (30 fps gives
     30, 30, 40, ... ms) and the animation runs at the right speed."""
-    delays = []
-    for i in range(count):
-        a = round(i * 100.0 / fps)
-        b = round((i + 1) * 100.0 / fps)
-        delays.append(max(1, b - a) * 10)
-    return delays
+    return [_frame_delay_ms(i, fps) for i in range(count)]
+
+
+def _frame_delay_ms(i: int, fps: float) -> int:
+    return max(1, round((i + 1) * 100.0 / fps) - round(i * 100.0 / fps)) * 10
 
 
 def quantize_frame(arr: np.ndarray, method: str = "fastoctree", dither: bool = True):
@@ -336,9 +335,6 @@ class GifWriter(FrameWriter):
         self._pending: tuple | None = None  # (image, offset, first frame, last frame + 1)
         super().__init__()
 
-    def _centiseconds(self, i: int) -> int:
-        return round(i * 100.0 / self.fps)
-
     def _encode(self, arr: np.ndarray) -> None:
         i = self.count
         self.count += 1
@@ -364,7 +360,7 @@ class GifWriter(FrameWriter):
         image, offset, first, end = self._pending
         if self._header is None:  # the first frame is whole: it sets the canvas
             self._header = GifImagePlugin.getheader(image, info={"loop": 0})[0]
-        delay = max(1, self._centiseconds(end) - self._centiseconds(first)) * 10
+        delay = sum(_frame_delay_ms(i, self.fps) for i in range(first, end))
         self.chunks.extend(GifImagePlugin.getdata(image, offset, duration=delay, disposal=1,
                                                   include_color_table=True))
         self._pending = None

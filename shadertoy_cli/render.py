@@ -81,13 +81,18 @@ class _Outbox:
         self.queue: queue.Queue = queue.Queue()
         self.room = threading.Condition()
         self.queued = 0
+        self.broken = False
         threading.Thread(target=self._run, name="shadertoy-send", daemon=True).start()
 
     def send(self, msg: tuple, data: Any = None) -> None:
-        """Queue ``msg``, then ``data`` (bytes-like) as a raw message after it."""
+        """Queue ``msg``, then ``data`` (bytes-like) as a raw message after it. Raises
+        BrokenPipeError once the parent has gone, as a direct send would."""
         size = memoryview(data).nbytes if data is not None else 0
         with self.room:
-            self.room.wait_for(lambda: self.queued == 0 or self.queued + size <= RUN_AHEAD_BYTES)
+            self.room.wait_for(lambda: self.broken or self.queued == 0
+                               or self.queued + size <= RUN_AHEAD_BYTES)
+            if self.broken:
+                raise BrokenPipeError("the parent process has gone")
             self.queued += size
         self.queue.put((msg, data, size))
 
@@ -98,7 +103,10 @@ class _Outbox:
                 self.conn.send(msg)
                 if data is not None:
                     self.conn.send_bytes(data)
-            except (OSError, ValueError):  # the parent has gone: nothing left to do
+            except (OSError, ValueError):  # the parent has gone: stop the GL thread too
+                with self.room:
+                    self.broken = True
+                    self.room.notify_all()
                 return
             with self.room:
                 self.queued -= size
