@@ -4,6 +4,7 @@
    the same frames, for a draw-heavy shader (shaders/marcher.glsl), a trivial one
    (shaders/plasma.glsl) and a two-buffer one (shaders/blur). The bar is 1.5x for the
    draw-heavy shader and for the two-buffer GIF.
+   An ablation then undoes each choice behind the two-buffer GIF's ratio, one at a time.
 2. Start-up: the whole process of a single-frame PNG render against `python -c "import moderngl"`.
 3. Per-stage costs: context, compile, draw, readback, encode.
 4. The GIF encoder, chosen by measurement: speed, file size, and banding on a gradient.
@@ -37,6 +38,7 @@ from shadertoy_cli.shader import load_shader  # noqa: E402
 SIZE = (640, 360)
 FRAMES = 60
 FPS = 30.0
+REPS = 3
 
 
 def pure_draw(shader, frames) -> float:
@@ -49,10 +51,9 @@ def pure_draw(shader, frames) -> float:
     return (time.perf_counter() - t0) * len(frames) / (len(frames) - 1), first
 
 
-def gif_job(shader, frames, path) -> float:
-    t0 = time.perf_counter()
+def gif_job(shader, frames, path, writer=output.GifWriter) -> float:
     it = iter_frames(shader, SIZE, frames)
-    gif = output.GifWriter(path, FPS)
+    gif = writer(path, FPS)
     gif.add(next(it))
     t0 = time.perf_counter()
     for arr in it:
@@ -79,18 +80,75 @@ def bench_overlap(tmp: Path) -> dict:
         shader = load_shader(path)
         frames = timeline(count=FRAMES, fps=FPS)
         draws, gifs, seqs = [], [], []
-        for rep in range(2):  # interleaved, so drift in machine load hits all three alike
+        for rep in range(REPS):  # interleaved, so drift in machine load hits all three alike
             draws.append(pure_draw(shader, frames)[0])
             gifs.append(gif_job(shader, frames, tmp / f"{name}.gif"))
             seqs.append(sequence_job(shader, frames, str(tmp / f"{name}_%03d.png")))
+        # the fastest of each: other tenants of a shared machine only ever add time
         draw, gif, seq = min(draws), min(gifs), min(seqs)
         results[name] = {
             "draw_ms_per_frame": 1000 * draw / FRAMES,
             "gif_ratio": gif / draw,
             "sequence_ratio": seq / draw,
             "gif_bytes": (tmp / f"{name}.gif").stat().st_size,
+            "runs_ms_per_frame": {k: [round(1000 * v / FRAMES, 2) for v in vs]
+                                  for k, vs in (("draw", draws), ("gif", gifs), ("sequence", seqs))},
         }
     return results
+
+
+class SaveAllAtClose:
+    """The GIF writer before streaming, for the ablation: frames quantised as they arrive on the
+    caller's thread, then Pillow's ``save_all`` (delta boxes and LZW for every frame) at close."""
+
+    def __init__(self, path, fps):
+        self.path, self.fps, self.frames = path, fps, []
+
+    def add(self, arr):
+        self.frames.append(output.quantize_frame(arr))
+
+    def close(self):
+        self.frames[0].save(self.path, format="GIF", save_all=True, append_images=self.frames[1:],
+                            duration=output.gif_delays_ms(len(self.frames), self.fps), loop=0,
+                            optimize=False, disposal=1)
+
+
+def bench_ablation() -> dict:
+    """Each choice behind the two-buffer GIF's ratio, undone one at a time in the same run: the
+    encoder thread's lower priority, the worker drawing ahead of the reader, the wider pipe."""
+    from shadertoy_cli import render
+
+    shader = load_shader(ROOT / "shaders" / "blur")
+    frames = timeline(count=FRAMES, fps=FPS)
+    shipped = (output.ENCODER_NICE, render.RUN_AHEAD_BYTES, render.PIPE_BUFFER_BYTES)
+    variants = {
+        "as shipped": shipped,
+        "encoder at normal priority": (0, shipped[1], shipped[2]),
+        "no drawing ahead (one frame queued)": (shipped[0], 0, shipped[2]),
+        "default pipe buffers": (shipped[0], shipped[1], 0),
+        "GIF written at close (Pillow save_all)": shipped,
+    }
+    draws: list[float] = []
+    gifs: dict[str, list[float]] = {k: [] for k in variants}
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            for rep in range(REPS):
+                for name, (nice, ahead, pipe) in variants.items():
+                    output.ENCODER_NICE = nice
+                    render.RUN_AHEAD_BYTES, render.PIPE_BUFFER_BYTES = ahead, pipe
+                    render._drop_worker()  # the worker takes the settings when it starts
+                    if name == "as shipped":
+                        draws.append(pure_draw(shader, frames)[0])
+                    else:
+                        pure_draw(shader, frames[:2])  # start the worker outside the timing
+                    writer = SaveAllAtClose if "save_all" in name else output.GifWriter
+                    gifs[name].append(gif_job(shader, frames, Path(d) / "x.gif", writer))
+    finally:
+        output.ENCODER_NICE, render.RUN_AHEAD_BYTES, render.PIPE_BUFFER_BYTES = shipped
+        render._drop_worker()
+    draw = min(draws)
+    return {"draw_ms_per_frame": 1000 * draw / FRAMES,
+            "gif_ratio": {k: min(v) / draw for k, v in gifs.items()}}
 
 
 def bench_startup() -> dict:
@@ -128,14 +186,15 @@ def bench_stages() -> dict:
         for i in range(5):
             output.write_still(f"{d}/{i}.png", arrs[i])
         png = (time.perf_counter() - t0) / 5
-        gif = output.GifWriter(f"{d}/x.gif", FPS)
-        t0 = time.perf_counter()
-        for a in arrs:
-            gif.add(a)
-        quant = (time.perf_counter() - t0) / 5
-        t0 = time.perf_counter()
-        gif.close()
-        gif_write = time.perf_counter() - t0
+    from PIL import GifImagePlugin
+
+    t0 = time.perf_counter()
+    quantized = [output.quantize_frame(a) for a in arrs]
+    quant = (time.perf_counter() - t0) / 5
+    t0 = time.perf_counter()
+    for q in quantized:  # what GifWriter does after quantising: LZW, as Pillow encodes a frame
+        GifImagePlugin.getdata(q, (0, 0), duration=30, disposal=1, include_color_table=True)
+    gif_write = time.perf_counter() - t0
     return {"context_ms": 1000 * s.context_s, "compile_ms": 1000 * s.compile_s,
             "draw_ms": 1000 * s.draw_s / 5, "readback_ms": 1000 * s.readback_s / 5,
             "png_encode_ms": 1000 * png, "gif_quantize_ms": 1000 * quant,
@@ -217,7 +276,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", type=Path)
     ap.add_argument("--skip", action="append", default=[],
-                    help="overlap|startup|stages|gif|lint")
+                    help="overlap|ablation|startup|stages|gif|lint")
     args = ap.parse_args()
     report: dict = {"cpu_count": os.cpu_count(),
                     "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "(default)")}
@@ -225,6 +284,8 @@ def main() -> int:
         tmp = Path(d)
         if "overlap" not in args.skip:
             report["overlap"] = bench_overlap(tmp)
+        if "ablation" not in args.skip:
+            report["ablation"] = bench_ablation()
         if "stages" not in args.skip:
             report["stages"] = bench_stages()
         if "startup" not in args.skip:
@@ -238,15 +299,12 @@ def main() -> int:
     print(json.dumps(report, indent=2, default=float))
     ok = True
     if "overlap" in report:
-        # the bars: issue 2's draw-heavy shader (gates the exit code), issue 6's two-buffer GIF
-        # (reported: on 2 cores it is bounded by encoding CPU, see docs/bench.md)
-        for name, keys, gates in (("marcher", ("gif_ratio", "sequence_ratio"), True),
-                                  ("blur", ("gif_ratio",), False)):
+        # the bars: issue 2's draw-heavy shader, issue 6's two-buffer GIF
+        for name, keys in (("marcher", ("gif_ratio", "sequence_ratio")), ("blur", ("gif_ratio",))):
             r = report["overlap"][name]
             for k in keys:
                 verdict = "ok" if r[k] <= 1.5 else "OVER the 1.5x bar"
-                if gates:
-                    ok &= r[k] <= 1.5
+                ok &= r[k] <= 1.5
                 print(f"{name} {k}: {r[k]:.2f}x pure draw ({verdict})")
     if "lint" in report:
         r = report["lint"]
