@@ -38,7 +38,7 @@ from shadertoy_cli.shader import load_shader  # noqa: E402
 SIZE = (640, 360)
 FRAMES = 60
 FPS = 30.0
-REPS = 3
+REPS = 5
 
 
 def pure_draw(shader, frames) -> float:
@@ -115,17 +115,16 @@ class SaveAllAtClose:
 
 def bench_ablation() -> dict:
     """Each choice behind the two-buffer GIF's ratio, undone one at a time in the same run: the
-    encoder thread's lower priority, the worker drawing ahead of the reader, the wider pipe."""
+    encoder thread's lower priority, the worker drawing ahead of the reader, streaming the GIF."""
     from shadertoy_cli import render
 
     shader = load_shader(ROOT / "shaders" / "blur")
     frames = timeline(count=FRAMES, fps=FPS)
-    shipped = (output.ENCODER_NICE, render.RUN_AHEAD_BYTES, render.PIPE_BUFFER_BYTES)
+    shipped = (output.ENCODER_NICE, render.RUN_AHEAD_BYTES)
     variants = {
         "as shipped": shipped,
-        "encoder at normal priority": (0, shipped[1], shipped[2]),
-        "no drawing ahead (one frame queued)": (shipped[0], 0, shipped[2]),
-        "default pipe buffers": (shipped[0], shipped[1], 0),
+        "encoder at normal priority": (0, shipped[1]),
+        "no drawing ahead (one frame queued)": (shipped[0], 0),
         "GIF written at close (Pillow save_all)": shipped,
     }
     draws: list[float] = []
@@ -133,9 +132,8 @@ def bench_ablation() -> dict:
     try:
         with tempfile.TemporaryDirectory() as d:
             for rep in range(REPS):
-                for name, (nice, ahead, pipe) in variants.items():
-                    output.ENCODER_NICE = nice
-                    render.RUN_AHEAD_BYTES, render.PIPE_BUFFER_BYTES = ahead, pipe
+                for name, (nice, ahead) in variants.items():
+                    output.ENCODER_NICE, render.RUN_AHEAD_BYTES = nice, ahead
                     render._drop_worker()  # the worker takes the settings when it starts
                     if name == "as shipped":
                         draws.append(pure_draw(shader, frames)[0])
@@ -144,7 +142,7 @@ def bench_ablation() -> dict:
                     writer = SaveAllAtClose if "save_all" in name else output.GifWriter
                     gifs[name].append(gif_job(shader, frames, Path(d) / "x.gif", writer))
     finally:
-        output.ENCODER_NICE, render.RUN_AHEAD_BYTES, render.PIPE_BUFFER_BYTES = shipped
+        output.ENCODER_NICE, render.RUN_AHEAD_BYTES = shipped
         render._drop_worker()
     draw = min(draws)
     return {"draw_ms_per_frame": 1000 * draw / FRAMES,

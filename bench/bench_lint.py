@@ -24,7 +24,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = 100
-REPEATS = 5
+REPEATS = 15
 BAR = 1.5
 
 

@@ -2,8 +2,9 @@
 
 A GL draw cannot be interrupted from inside, so a shader that loops forever would hang the
 process that issued it. All GL work therefore runs in a child process; the parent waits for
-each frame with a deadline and kills the child when it passes. The child draws frame N+1 while
-the parent encodes frame N, so readback and encoding overlap with drawing.
+each frame with a deadline and kills the child when it passes. The child sends frames from a
+thread of its own, so it draws ahead of a parent busy encoding (up to RUN_AHEAD_BYTES of frames
+queued): readback, transfer and encoding overlap with drawing (docs/bench.md measures this).
 
 One worker is kept alive and reused between calls (a context costs ~0.2 s to make).
 """
@@ -11,11 +12,8 @@ One worker is kept alive and reused between calls (a context costs ~0.2 s to mak
 from __future__ import annotations
 
 import atexit
-import contextlib
 import multiprocessing as mp
-import os
 import queue
-import socket
 import sys
 import threading
 import time
@@ -177,25 +175,6 @@ def _worker_main(conn: Any) -> None:
                        f"internal error in the GL worker: {e!r}\n{traceback.format_exc()}"))
 
 
-#: Socket buffer size asked for each end of the worker's pipe (the kernel caps it at
-#: net.core.wmem_max / rmem_max).
-PIPE_BUFFER_BYTES = 8 << 20
-
-
-def _widen(conn: Any) -> None:
-    """Larger socket buffers for the pipe, so a frame crosses in a few system calls instead of
-    dozens: a 640x360 frame took 2.1 ms of CPU (both sides) with Linux's default buffers and
-    0.4 ms with 4 MiB ones (docs/bench.md). Where the pipe is no socket, nothing changes."""
-    if PIPE_BUFFER_BYTES <= 0:
-        return
-    with contextlib.suppress(OSError, ValueError, AttributeError):
-        sock = socket.socket(fileno=os.dup(conn.fileno()))
-        with sock:
-            for opt in (socket.SO_SNDBUF, socket.SO_RCVBUF):
-                with contextlib.suppress(OSError):
-                    sock.setsockopt(socket.SOL_SOCKET, opt, PIPE_BUFFER_BYTES)
-
-
 class _Worker:
     def __init__(self) -> None:
         # Forking a process that holds a GL context leaves the child's EGL unusable (it hangs).
@@ -205,8 +184,6 @@ class _Worker:
         method = "fork" if safe_fork else "spawn"
         mpctx = mp.get_context(method)
         self.conn, child = mpctx.Pipe()
-        for end in (self.conn, child):
-            _widen(end)
         self.proc = mpctx.Process(target=_worker_main, args=(child,), daemon=True,
                                   name="shadertoy-gl")
         self.proc.start()
