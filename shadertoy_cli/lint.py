@@ -271,6 +271,11 @@ def _link_message(text: str) -> str:
 #: glslang errors ANGLE does not give: precision qualifiers differing between a function's
 #: prototype and its definition (the site's `void mainImage( out vec4 c, in vec2 f );` against
 #: `mainImage(out mediump vec4 o, ...)`) are no error in WebGL
+#: glslang's words for an undefined name in an evaluated #if / #elif operand (ANGLE: `'NAME' :
+#: unexpected token after conditional expression`); ESSL 3.00 section 3.4
+_UNDEFINED_IN_IF_RE = re.compile(r"undefined macro in expression not allowed in es profile "
+                                 r"([A-Za-z_]\w*)")
+
 _NOT_IN_ANGLE_RE = re.compile(r"overloaded functions must have the same parameter precision "
                               r"qualifiers|function return is not matching type|overloaded "
                               r"functions must have the same return precision")
@@ -305,6 +310,10 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
     # trust: its link messages are skipped)
     compile_failed = any(m.severity == "error" and not m.link for m in messages)
     messages = [m for m in messages if not _NOT_IN_ANGLE_RE.search(m.text)]
+    if any(_UNDEFINED_IN_IF_RE.search(m.text) for m in messages):
+        # glslang's preprocessor stops at the #if it could not evaluate, then reports the
+        # conditional as unterminated: a consequence, not a second mistake (ANGLE reports one)
+        messages = [m for m in messages if m.text.strip() != "missing #endif"]
     for msg in messages:
         if msg.link:
             if compile_failed:
@@ -314,7 +323,13 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
                                   None, src))
             continue
         text, tok = _readable(msg.text)
-        if msg.token.startswith("non-constant global initializer"):
+        undefined = _UNDEFINED_IN_IF_RE.search(msg.text)
+        if undefined:
+            name = undefined.group(1)
+            text, tok = (f"'{name}' is not a macro: WebGL2 (GLSL ES 3.00) rejects an undefined "
+                         f"name in #if, where desktop GLSL reads it as 0; test it with "
+                         f"defined({name}) or #ifdef"), name
+        elif msg.token.startswith("non-constant global initializer"):
             text, tok = ("a global variable's initialiser must be a constant expression in "
                          "GLSL ES 3.00: assign it inside a function instead"), "="
         elif msg.token:

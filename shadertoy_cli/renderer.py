@@ -35,7 +35,7 @@ SOUND_BLOCK = 512
 GL_SRGB8_ALPHA8 = 0x8C43
 
 # Mesa: "0:12(5): error: ..."; also NVIDIA "0(12) : error C0000: ..."
-_MESA_RE = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(error|warning)\s*:\s*(.*)$")
+_MESA_RE = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(preprocessor\s+)?(error|warning)\s*:\s*(.*)$")
 _NV_RE = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(error|warning)\s*\w*\s*:\s*(.*)$")
 
 # Cube faces in GL order +X -X +Y -Y +Z -Z: (major axis, s axis, t axis) of GL's face mapping
@@ -92,8 +92,12 @@ def parse_gl_log(log: str, assembled: Assembled) -> list[Diagnostic]:
     for raw in log.splitlines():
         m = _MESA_RE.match(raw)
         if m:
-            line, sev, msg = int(m.group(2)), m.group(4), m.group(5)
+            line, sev, msg = int(m.group(2)), m.group(5), m.group(6)
             col: int | None = mesa_column(assembled.source_line(line), int(m.group(3)))
+            if m.group(4):  # Mesa's preprocessor gives the directive's end: find the name
+                named = re.search(r"\bmacro (\w+)", msg)
+                at = assembled.source_line(line).find(named.group(1)) if named else -1
+                col = at + 1 if at >= 0 else None
         else:
             m2 = _NV_RE.match(raw)
             if not m2:

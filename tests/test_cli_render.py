@@ -120,6 +120,17 @@ def test_compile_error_names_user_line_and_shows_it(shader_file, tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
+def test_preprocessor_error_names_user_line_and_the_macro(shader_file, tmp_path):
+    # Mesa's preprocessor, like WebGL2, rejects an undefined name in #if; it gives the end of
+    # the directive as the column, so the column is the name's own
+    p = shader_file("// q\n#if QUALITY\n#endif\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(1); }\n")
+    r = run("render", str(p), "-o", str(tmp_path / "x.png"))
+    assert r.exit_code == 1
+    first, src = r.output.splitlines()
+    assert first.startswith(f"{p}:2:5: error: ") and "QUALITY" in first, r.output
+    assert src == "    #if QUALITY"
+
+
 def test_missing_main_image_is_said_in_those_words(shader_file, tmp_path):
     p = shader_file("void mainImag(out vec4 c, in vec2 f) { c = vec4(1.0); }\n")
     r = run("render", str(p), "-o", str(tmp_path / "x.png"))

@@ -52,6 +52,26 @@ def test_extension_is_an_error_at_its_line(tmp_path):
     assert lint_code(tmp_path, code) == ["2:1: " + EXT]
 
 
+UNDEFINED = ("'{0}' is not a macro: WebGL2 (GLSL ES 3.00) rejects an undefined name in #if, "
+             "where desktop GLSL reads it as 0; test it with defined({0}) or #ifdef")
+
+
+@pytest.mark.parametrize("code, expected", [
+    ("#if NOT_A_MACRO\n#endif\n", ["1:5: error: " + UNDEFINED.format("NOT_A_MACRO")]),
+    ("#if 0\n#elif LATER > 1\n#endif\n", ["2:7: error: " + UNDEFINED.format("LATER")]),
+    ("#define Q (LEVEL + 1)\n#if Q > 1\n#endif\n", ["2: error: " + UNDEFINED.format("LEVEL")]),
+    # ANGLE: an operand that is not evaluated may name anything (ESSL 3.00 section 3.4)
+    ("#if defined(X) && X > 1\n#elif 1 || Y\n#endif\n", []),
+    ("#if 0\n#if Z\n#endif\n#endif\n#if 1\n#elif W\n#endif\n", []),
+    ("#define L 2\n#define Q (L * 2 + 1)\n#if Q == 5 && HW_PERFORMANCE == 1\n#endif\n", []),
+])
+def test_undefined_names_in_if_as_angle_judges_them(tmp_path, code, expected):
+    # measured in Chromium 156 (tools/webgl/probes/if_*.glsl): `'NAME' : unexpected token
+    # after conditional expression` exactly where glslang reports an undefined macro; glslang's
+    # follow-on `missing #endif` is dropped
+    assert lint_code(tmp_path, code + MAIN % "o = vec4(1);") == expected
+
+
 def test_extension_in_a_branch_not_compiled_is_fine(tmp_path):
     code = "#if 0\n#extension GL_OES_standard_derivatives : enable\n#endif\n" + MAIN % "o = vec4(1);"
     assert lint_code(tmp_path, code) == []
