@@ -184,14 +184,12 @@ def bench_stages() -> dict:
         for i in range(5):
             output.write_still(f"{d}/{i}.png", arrs[i])
         png = (time.perf_counter() - t0) / 5
-    from PIL import GifImagePlugin
-
     t0 = time.perf_counter()
     quantized = [output.quantize_frame(a) for a in arrs]
     quant = (time.perf_counter() - t0) / 5
     t0 = time.perf_counter()
-    for q in quantized:  # what GifWriter does after quantising: LZW, as Pillow encodes a frame
-        GifImagePlugin.getdata(q, (0, 0), duration=30, disposal=1, include_color_table=True)
+    for q in quantized:  # what GifWriter does after quantising: a frame's LZW blocks
+        output.gif_frame_bytes(q, delay_ms=30)
     gif_write = time.perf_counter() - t0
     return {"context_ms": 1000 * s.context_s, "compile_ms": 1000 * s.compile_s,
             "draw_ms": 1000 * s.draw_s / 5, "readback_ms": 1000 * s.readback_s / 5,

@@ -123,20 +123,15 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                               stand_in=job.stand_in)
     total = sum(r.emit)
     written: list[str] = []
-    if spec.kind == "gif":
-        with output.GifWriter(spec.target, r.fps) as gif:  # encodes while the next is drawn
+    if spec.kind in ("gif", "sequence"):
+        writer = (output.GifWriter(spec.target, r.fps) if spec.kind == "gif"
+                  else output.SequenceWriter(spec.target))
+        with writer:  # each frame is encoded while the next is drawn
             for i, arr in enumerate(frames_iter, 1):
-                gif.add(arr)
+                writer.add(arr)
                 if progress:
                     progress(i, total)
-        written.append(spec.target)
-    elif spec.kind == "sequence":
-        with output.SequenceWriter(spec.target) as seq:
-            for i, arr in enumerate(frames_iter, 1):
-                seq.add(arr)
-                if progress:
-                    progress(i, total)
-        written.extend(seq.written)
+        written.extend(writer.written)
     elif spec.kind == "stdout":
         assert stdout is not None
         for i, arr in enumerate(frames_iter, 1):

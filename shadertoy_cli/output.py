@@ -254,8 +254,10 @@ class FrameWriter:
     closes it, leaving on an exception abandons the output and writes nothing more."""
 
     def __init__(self) -> None:
+        self.written: list[str] = []  # the files written, once closed
         self._queue: queue.Queue = queue.Queue(ENCODER_QUEUE)
         self._error: BaseException | None = None
+        self._aborted = False
         self._thread = threading.Thread(target=self._run, name="shadertoy-encode", daemon=True)
         self._thread.start()
 
@@ -273,7 +275,7 @@ class FrameWriter:
             arr = self._queue.get()
             if arr is None:
                 return
-            if self._error is None:
+            if self._error is None and not self._aborted:
                 try:
                     self._encode(arr)
                 except BaseException as e:  # handed to the caller's thread
@@ -301,10 +303,9 @@ class FrameWriter:
         self._finish()
 
     def abort(self) -> None:
-        """Stop without writing anything more."""
-        self._error = self._error or OutputError("aborted")
+        """Stop without writing anything more (what is queued is dropped)."""
+        self._aborted = True
         self._stop()
-        self._error = None
 
     def __enter__(self) -> "FrameWriter":
         return self
@@ -361,8 +362,7 @@ class GifWriter(FrameWriter):
         if self._header is None:  # the first frame is whole: it sets the canvas
             self._header = GifImagePlugin.getheader(image, info={"loop": 0})[0]
         delay = sum(_frame_delay_ms(i, self.fps) for i in range(first, end))
-        self.chunks.extend(GifImagePlugin.getdata(image, offset, duration=delay, disposal=1,
-                                                  include_color_table=True))
+        self.chunks.extend(gif_frame_bytes(image, offset, delay))
         self._pending = None
 
     def _finish(self) -> None:
@@ -375,6 +375,16 @@ class GifWriter(FrameWriter):
                 f.writelines(self._header)
                 f.writelines(self.chunks)
                 f.write(b";")  # the GIF trailer
+        self.written.append(self.path)
+
+
+def gif_frame_bytes(image, offset: tuple[int, int] = (0, 0), delay_ms: int = 0) -> list[bytes]:
+    """One quantised frame as GIF blocks (graphic control, descriptor, its own colour table,
+    LZW data), placed at ``offset`` over what is on screen (disposal 1)."""
+    from PIL import GifImagePlugin
+
+    return GifImagePlugin.getdata(image, offset, duration=delay_ms, disposal=1,
+                                  include_color_table=True)
 
 
 def _changed_box(before: np.ndarray | None, after: np.ndarray) -> tuple[int, int, int, int] | None:
@@ -407,7 +417,6 @@ class SequenceWriter(FrameWriter):
 
     def __init__(self, pattern: str):
         self.pattern = pattern
-        self.written: list[str] = []
         super().__init__()
 
     def _encode(self, arr: np.ndarray) -> None:

@@ -12,8 +12,8 @@ One worker is kept alive and reused between calls (a context costs ~0.2 s to mak
 from __future__ import annotations
 
 import atexit
+import collections
 import multiprocessing as mp
-import queue
 import sys
 import threading
 import time
@@ -79,9 +79,9 @@ class _Outbox:
 
     def __init__(self, conn: Any) -> None:
         self.conn = conn
-        self.queue: queue.Queue = queue.Queue()
-        self.room = threading.Condition()
-        self.queued = 0
+        self.items: collections.deque = collections.deque()  # (msg, data, size) to send
+        self.room = threading.Condition()  # guards items, queued and broken
+        self.queued = 0  # bytes of data in items and being sent
         self.broken = False
         threading.Thread(target=self._run, name="shadertoy-send", daemon=True).start()
 
@@ -95,11 +95,14 @@ class _Outbox:
             if self.broken:
                 raise BrokenPipeError("the parent process has gone")
             self.queued += size
-        self.queue.put((msg, data, size))
+            self.items.append((msg, data, size))
+            self.room.notify_all()
 
     def _run(self) -> None:
         while True:
-            msg, data, size = self.queue.get()
+            with self.room:
+                self.room.wait_for(lambda: self.items)
+                msg, data, size = self.items.popleft()
             try:
                 self.conn.send(msg)
                 if data is not None:
