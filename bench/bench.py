@@ -30,9 +30,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
 
-from shadertoy_cli import output  # noqa: E402
+from shadertoy_cli.media import output  # noqa: E402
 from shadertoy_cli.frame import timeline  # noqa: E402
-from shadertoy_cli.render import iter_frames  # noqa: E402
+from shadertoy_cli.render.api import iter_frames  # noqa: E402
 from shadertoy_cli.shader import load_shader  # noqa: E402
 
 SIZE = (640, 360)
@@ -116,7 +116,7 @@ class SaveAllAtClose:
 def bench_ablation() -> dict:
     """Each choice behind the two-buffer GIF's ratio, undone one at a time in the same run: the
     encoder thread's lower priority, the worker drawing ahead of the reader, streaming the GIF."""
-    from shadertoy_cli import render
+    from shadertoy_cli.render import api as render
 
     shader = load_shader(ROOT / "shaders" / "blur")
     frames = timeline(count=FRAMES, fps=FPS)
@@ -172,7 +172,7 @@ def bench_startup() -> dict:
 
 def bench_stages() -> dict:
     """Context, compile, draw, readback, encode for one 640x360 frame of the draw-heavy shader."""
-    from shadertoy_cli.render import _drop_worker
+    from shadertoy_cli.render.api import _drop_worker
 
     _drop_worker()  # a fresh worker, so the context cost is measured
     shader = load_shader(ROOT / "shaders" / "marcher.glsl")

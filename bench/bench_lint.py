@@ -5,7 +5,7 @@ shared and noisy):
 
 - ``glslang_s``: one ``glslangValidator`` process given all 100 assembled sources (the cheapest
   way to run it; one process per source is reported too, as ``glslang_per_file_s``);
-- ``lint_s``: :func:`shadertoy_cli.lint.lint_paths` on the folder holding the 100 shader files:
+- ``lint_s``: :func:`shadertoy_cli.lint.engine.lint_paths` on the folder holding the 100 shader files:
   reading, site checks, assembly, glslang and mapping the messages back;
 - ``lint_cli_s``: the whole ``shadertoy lint`` process, interpreter start-up included.
 
@@ -38,7 +38,8 @@ def _sources() -> list[tuple[str, str]]:
 
 
 def bench_lint(repeats: int = REPEATS) -> dict:
-    from shadertoy_cli import glslang, lint
+    from shadertoy_cli.lint import glslang
+    from shadertoy_cli.lint import engine as lint
     from shadertoy_cli.shader import Shader
     from shadertoy_cli.source import assemble
 

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 
-from shadertoy_cli import output
+from shadertoy_cli.media import output
 from shadertoy_cli.chapters import list_chapters
 from shadertoy_cli.errors import ShadertoyError
 from shadertoy_cli.frame import single_frame
-from shadertoy_cli.render import render_frame
+from shadertoy_cli.render.api import render_frame
 from shadertoy_cli.shader import load_folder
 
 LABEL_H = 22

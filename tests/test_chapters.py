@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.render import render_frame
+from shadertoy_cli.render.api import render_frame
 from shadertoy_cli.shader import Shader
 
 if sys.version_info >= (3, 11):

@@ -12,7 +12,7 @@ from click.testing import CliRunner
 from PIL import Image
 
 from shadertoy_cli.cli import cli
-from shadertoy_cli.output import gif_delays_ms, read_image
+from shadertoy_cli.media.output import gif_delays_ms, read_image
 
 SPLIT = """
 void mainImage(out vec4 fragColor, in vec2 fragCoord)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from shadertoy_cli import compare
+from shadertoy_cli.golden import compare
 
 
 def grey(w: int = 32, h: int = 16, v: int = 100, alpha: bool = True) -> np.ndarray:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from shadertoy_cli import output
+from shadertoy_cli.media import output
 from shadertoy_cli.cli import cli
 
 FIXTURES = Path(__file__).parent / "golden_fixtures"

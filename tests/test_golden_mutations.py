@@ -17,7 +17,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from shadertoy_cli import compare, render
+from shadertoy_cli.golden import compare
+
+from shadertoy_cli.render import api as render
 from shadertoy_cli.chapters import list_chapters
 from shadertoy_cli.cli import cli
 from shadertoy_cli.frame import single_frame

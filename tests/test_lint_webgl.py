@@ -11,7 +11,11 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from shadertoy_cli import checks, lint, preprocessor
+from shadertoy_cli.checks import rules as checks
+
+from shadertoy_cli.lint import engine as lint
+
+from shadertoy_cli.checks import preprocessor
 from shadertoy_cli.cli import cli
 from shadertoy_cli.passes import Pass, PassKind
 

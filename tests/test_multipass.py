@@ -10,11 +10,11 @@ import pytest
 
 from shadertoy_cli import errors
 from shadertoy_cli.frame import FrameInputs, single_frame, timeline
-from shadertoy_cli.inputs import keyboard_at, mouse_at, write_volume
-from shadertoy_cli.jobs import RenderJob, resolve, run_render
+from shadertoy_cli.media.textures import keyboard_at, mouse_at, write_volume
+from shadertoy_cli.render.job import RenderJob, resolve, run_render
 from shadertoy_cli.manifest import KeyEvent, MouseEvent
-from shadertoy_cli.output import read_image, write_still
-from shadertoy_cli.render import iter_frames, render_frame, with_history
+from shadertoy_cli.media.output import read_image, write_still
+from shadertoy_cli.render.api import iter_frames, render_frame, with_history
 from shadertoy_cli.shader import load_shader
 
 SIZE = (8, 4)
@@ -315,7 +315,7 @@ def test_game_of_life_follows_conways_rules():
     shader = load_shader(EXAMPLES / "game-of-life")
     frames, emit = with_history([single_frame(frame=12)])
     # read the board of frames 11 and 12 straight from Buffer A
-    from shadertoy_cli.renderer import Renderer
+    from shadertoy_cli.render.gl import Renderer
 
     with Renderer(shader, (48, 32)) as r:
         boards = []
@@ -348,7 +348,7 @@ def test_keyboard_example_moves_the_dot_with_the_script(tmp_path):
 
 
 def test_render_frames_simulates_history_by_itself_in_any_order(tmp_path):
-    from shadertoy_cli.render import render_frames
+    from shadertoy_cli.render.api import render_frames
 
     d = folder(tmp_path, COUNTER)
     got = render_frames(load_shader(d), SIZE, [single_frame(frame=5), single_frame(frame=2),

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shadertoy_cli import output, render
+from shadertoy_cli.media import output
+
+from shadertoy_cli.render import api as render
 from shadertoy_cli.errors import OutputError
 
 W, H = 64, 32

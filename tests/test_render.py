@@ -11,7 +11,7 @@ import pytest
 from conftest import image
 from shadertoy_cli import errors
 from shadertoy_cli.frame import FrameInputs, single_frame, timeline
-from shadertoy_cli.render import iter_frames, render_frame, render_frames
+from shadertoy_cli.render.api import iter_frames, render_frame, render_frames
 from shadertoy_cli.shader import Shader
 
 W, H = 8, 6
@@ -164,7 +164,7 @@ def test_array_uniforms_work_whatever_elements_the_compiler_keeps(expr):
 
 
 def test_the_render_api_reports_the_sites_rules_as_lint_does():
-    from shadertoy_cli import checks
+    from shadertoy_cli.checks import rules as checks
 
     s = Shader.from_code("#version 300 es\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n",
                          "v.glsl")

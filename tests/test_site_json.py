@@ -16,7 +16,7 @@ from click.testing import CliRunner
 from shadertoy_cli.cli import cli
 from shadertoy_cli.manifest import load_manifest
 from shadertoy_cli.shader import load_folder
-from shadertoy_cli.site_json import parse_shader, select_shader
+from shadertoy_cli.site.json_io import parse_shader, select_shader
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -615,7 +615,7 @@ def test_commands_have_help():
 
 
 def test_a_failure_while_writing_leaves_nothing_behind(tmp_path, monkeypatch):
-    from shadertoy_cli import site_json
+    from shadertoy_cli.site import json_io as site_json
 
     def broken(*a, **k):
         raise OSError(28, "No space left on device")
@@ -629,7 +629,7 @@ def test_a_failure_while_writing_leaves_nothing_behind(tmp_path, monkeypatch):
 
 
 def test_force_puts_the_old_folder_back_when_the_swap_fails(tmp_path, monkeypatch):
-    from shadertoy_cli import site_json
+    from shadertoy_cli.site import json_io as site_json
 
     dest = tmp_path / "o"
     dest.mkdir()

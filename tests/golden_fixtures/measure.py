@@ -24,7 +24,11 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(ROOT))
 
-from shadertoy_cli import compare, output, render  # noqa: E402
+from shadertoy_cli.golden import compare  # noqa: E402
+
+from shadertoy_cli.media import output
+
+from shadertoy_cli.render import api as render
 from shadertoy_cli.chapters import list_chapters  # noqa: E402
 from shadertoy_cli.frame import single_frame  # noqa: E402
 from shadertoy_cli.shader import Shader, load_shader  # noqa: E402

@@ -37,12 +37,12 @@ sys.path.insert(0, str(ROOT))
 
 from browser import WebGL, uniforms_js  # noqa: E402
 
-from shadertoy_cli import lint  # noqa: E402
+from shadertoy_cli.lint import engine as lint  # noqa: E402
 from shadertoy_cli.chapters import list_chapters  # noqa: E402
 from shadertoy_cli.errors import Diagnostic  # noqa: E402
 from shadertoy_cli.frame import FrameInputs, single_frame  # noqa: E402
 from shadertoy_cli.passes import PassKind  # noqa: E402
-from shadertoy_cli.render import render_frame  # noqa: E402
+from shadertoy_cli.render.api import render_frame  # noqa: E402
 from shadertoy_cli.shader import Shader, load_folder, read_source  # noqa: E402
 from shadertoy_cli.source import Assembled, assemble  # noqa: E402
 
@@ -428,7 +428,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"browser : {info['browser']['product']} ({info['user_agent']})")
         print(f"WebGL   : {info['version']} / {info['shading_language_version']}")
         print(f"renderer: {info['unmasked_renderer']} ({info['unmasked_vendor']})")
-        from shadertoy_cli.render import gl_info
+        from shadertoy_cli.render.api import gl_info
 
         ours = gl_info()
         report["ours"] = ours

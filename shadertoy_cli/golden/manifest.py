@@ -21,7 +21,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from shadertoy_cli import compare
+from shadertoy_cli.golden import compare
 from shadertoy_cli.errors import InputError, UsageError
 from shadertoy_cli.frame import DEFAULT_FPS, FrameInputs, single_frame
 

@@ -17,12 +17,14 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from shadertoy_cli import compare, output
+from shadertoy_cli.golden import compare
+
+from shadertoy_cli.media import output
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError
-from shadertoy_cli.golden_manifest import Case, FrameSpec
-from shadertoy_cli.golden_references import (read_reference, read_sidecar, renderer_name,
+from shadertoy_cli.golden.manifest import Case, FrameSpec
+from shadertoy_cli.golden.references import (read_reference, read_sidecar, renderer_name,
                                              write_reference)
-from shadertoy_cli.golden_report import (CheckReport, FrameResult, ensure_dir, markdown_report,
+from shadertoy_cli.golden.report import (CheckReport, FrameResult, ensure_dir, markdown_report,
                                          write_report)
 
 DEFAULT_RESULTS = "golden-results"
@@ -33,7 +35,7 @@ DEFAULT_RESULTS = "golden-results"
 
 def render_case(case: Case, timeout: float | None = None) -> list[np.ndarray]:
     """Every frame of ``case`` (one compile); raises the renderer's errors."""
-    from shadertoy_cli.render import DEFAULT_TIMEOUT, render_frames
+    from shadertoy_cli.render.api import DEFAULT_TIMEOUT, render_frames
     from shadertoy_cli.shader import load_shader
 
     shader = load_shader(case.shader)
@@ -42,7 +44,7 @@ def render_case(case: Case, timeout: float | None = None) -> list[np.ndarray]:
 
 
 def current_renderer() -> dict[str, str]:
-    from shadertoy_cli.render import gl_info
+    from shadertoy_cli.render.api import gl_info
 
     return gl_info()
 

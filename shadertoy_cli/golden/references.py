@@ -15,9 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from shadertoy_cli import __version__, output
+from shadertoy_cli import __version__
+
+from shadertoy_cli.media import output
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError
-from shadertoy_cli.golden_manifest import Case, FrameSpec
+from shadertoy_cli.golden.manifest import Case, FrameSpec
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -23,12 +23,17 @@ from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
 
-from shadertoy_cli import checks, errors
+from shadertoy_cli import errors
+
+from shadertoy_cli.checks import rules as checks
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.shader import Shader
 
 #: Default limit for the GL work of one frame (and for compiling), in seconds.
 DEFAULT_TIMEOUT = 60.0
+#: Default limit for making the context and compiling every pass, in seconds: apart from the
+#: frames', since a cold compile of a big shader can take longer than one of its frames.
+DEFAULT_COMPILE_TIMEOUT = 60.0
 MAX_SIZE = 16384
 
 
@@ -119,7 +124,7 @@ class _Outbox:
 
 def _worker_main(conn: Any) -> None:
     """Serve render jobs until the pipe closes. Owns the one GL context of the process."""
-    from shadertoy_cli.renderer import Renderer, SoundRenderer, create_context, gl_info
+    from shadertoy_cli.render.gl import Renderer, SoundRenderer, create_context, gl_info
 
     ctx = None
     out = _Outbox(conn)
@@ -252,7 +257,7 @@ def _raise_from(msg: tuple) -> None:
 def _describe(shader: Shader, inputs: FrameInputs | None, timeout: float) -> str:
     if inputs is None:
         return (f"{shader.path}: error: compiling took longer than {timeout:g} s "
-                "(raise --timeout to allow more)")
+                "(raise --compile-timeout to allow more)")
     return (f"{shader.path}: error: frame {inputs.frame} (iTime={inputs.time:g}) did not finish "
             f"within {timeout:g} s; the shader may loop forever or be too slow at this size "
             "(raise --timeout to allow more)")
@@ -285,7 +290,7 @@ def plan_frames(shader: Shader,
                 frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
     """What to draw for ``frames``: with buffers, every frame from 0 (those asked for flagged
     True, the rest only advance the state); and the manifest's scripted input applied."""
-    from shadertoy_cli.inputs import apply_script
+    from shadertoy_cli.media.textures import apply_script
 
     if needs_history(shader):
         drawn, emit = with_history(frames)
@@ -302,6 +307,7 @@ def iter_frames(
     float_output: bool = False,
     zero_init: bool = True,
     timeout: float | None = DEFAULT_TIMEOUT,
+    compile_timeout: float | None = DEFAULT_COMPILE_TIMEOUT,
     stats: list | None = None,
     draw_only: bool = False,
     emit: Sequence[bool] | None = None,
@@ -328,7 +334,8 @@ def iter_frames(
             got = {}
             for f, arr in zip([f for f, e in zip(frames, emit) if e],
                               iter_frames(shader, size, frames, float_output=float_output,
-                                          zero_init=zero_init, timeout=timeout, stats=stats,
+                                          zero_init=zero_init, timeout=timeout,
+                                          compile_timeout=compile_timeout, stats=stats,
                                           draw_only=draw_only, emit=emit, stand_in=stand_in,
                                           cube_size=cube_size)):
                 got[f.frame] = arr.copy()
@@ -351,7 +358,7 @@ def iter_frames(
     worker.conn.send(("render", req))
     done = False
     try:
-        worker.wait(timeout, _describe(shader, None, timeout or 0))
+        worker.wait(compile_timeout, _describe(shader, None, compile_timeout or 0))
         msg = worker.recv()
         _raise_from(msg)
         ctx_s, compile_s = msg[1], msg[2]

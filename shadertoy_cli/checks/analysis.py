@@ -13,7 +13,7 @@ import bisect
 import re
 from functools import cached_property
 
-from shadertoy_cli import preprocessor
+from shadertoy_cli.checks import preprocessor
 from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.passes import Pass
 
@@ -142,7 +142,8 @@ class Analysis:
 
     @cached_property
     def _preprocessed(self) -> tuple[list[tuple[int, int]], dict[str, object]]:
-        return preprocessor.regions(self)
+        return preprocessor.regions(self.pass_.kind, self.blanked, self.directives,
+                                    after_common=self.after_common)
 
     @property
     def inactive(self) -> list[tuple[int, int]]:

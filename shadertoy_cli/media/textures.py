@@ -14,7 +14,7 @@ import numpy as np
 from shadertoy_cli.errors import InputError
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.manifest import KeyEvent, Manifest, MouseEvent
-from shadertoy_cli.output import read_image
+from shadertoy_cli.media.output import read_image
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bmp", ".tga",
                   ".webp", ".gif"}

@@ -38,11 +38,11 @@ import dataclasses
 import re
 from pathlib import Path
 
-from shadertoy_cli import limits
-from shadertoy_cli.analysis import Analysis, blank_spans, declaration_head, is_word
+from shadertoy_cli.checks import limits
+from shadertoy_cli.checks.analysis import Analysis, blank_spans, declaration_head, is_word
 from shadertoy_cli.errors import CompileError, Diagnostic
 from shadertoy_cli.passes import ENTRY_POINTS, Pass, PassKind
-from shadertoy_cli.preprocessor import KEYWORD_RE, NAME_RE
+from shadertoy_cli.checks.preprocessor import KEYWORD_RE, NAME_RE
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import check_entry_point
 from shadertoy_cli.uniforms import uniforms_for

@@ -13,12 +13,16 @@ from pathlib import Path
 from dataclasses import dataclass
 from typing import BinaryIO, Callable
 
-from shadertoy_cli import __version__, output, sound
+from shadertoy_cli import __version__
+
+from shadertoy_cli.media import output
+
+from shadertoy_cli.media import wav as sound
 from shadertoy_cli.chapters import find_chapter
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
-from shadertoy_cli.render import (DEFAULT_TIMEOUT, iter_frames, plan_frames,
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
                                   render_sound_blocks)
 from shadertoy_cli.shader import Shader, load_shader
 
@@ -42,6 +46,7 @@ class RenderJob:
     mouse: tuple[float, float, float, float] | None = None
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
+    compile_timeout: float = DEFAULT_COMPILE_TIMEOUT
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
@@ -119,7 +124,8 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                         samples)
         return [spec.target]
     frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
-                              zero_init=job.zero_init, timeout=job.timeout, emit=r.emit,
+                              zero_init=job.zero_init, timeout=job.timeout,
+                              compile_timeout=job.compile_timeout, emit=r.emit,
                               stand_in=job.stand_in)
     total = sum(r.emit)
     written: list[str] = []
@@ -153,7 +159,7 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
 
 def environment_info() -> dict[str, str]:
     """Versions of everything a render depends on, for bug reports."""
-    from shadertoy_cli.render import gl_info
+    from shadertoy_cli.render.api import gl_info
 
     info: dict[str, str] = {"shadertoy-cli": __version__}
     try:

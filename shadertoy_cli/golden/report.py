@@ -6,9 +6,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from shadertoy_cli import compare, output
+from shadertoy_cli.golden import compare
+
+from shadertoy_cli.media import output
 from shadertoy_cli.errors import OutputError
-from shadertoy_cli.golden_manifest import Case, FrameSpec
+from shadertoy_cli.golden.manifest import Case, FrameSpec
 
 
 @dataclass

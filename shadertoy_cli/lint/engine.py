@@ -5,7 +5,7 @@ site's prefix, the pass header with the channel sampler types of ``Pass.channels
 in) without the renderer's zero initialisers, since the site compiles the user's code unchanged.
 Common is also compiled on its own under its own header, as the site does. glslang's messages
 are mapped back through the assembled source's line map; the site checks of
-:mod:`shadertoy_cli.checks` run beside them, and where both report a line, the check's message
+:mod:`shadertoy_cli.checks.rules` run beside them, and where both report a line, the check's message
 (which says what to do) is kept and the compiler's dropped.
 
 Nothing here prints or imports click: :func:`lint_paths` returns a :class:`LintResult`, and
@@ -23,8 +23,12 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from shadertoy_cli import __version__, checks, glslang
-from shadertoy_cli.analysis import is_word
+from shadertoy_cli import __version__
+
+from shadertoy_cli.checks import rules as checks
+
+from shadertoy_cli.lint import glslang
+from shadertoy_cli.checks.analysis import is_word
 from shadertoy_cli.errors import Diagnostic, ShadertoyError
 from shadertoy_cli.passes import PASS_FILES, Pass, PassKind
 from shadertoy_cli.shader import Shader, load_folder, load_shader, read_source

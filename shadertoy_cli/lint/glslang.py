@@ -6,7 +6,7 @@ several batches running at once. glslang only links (the check that every called
 body, that nothing recurses, that a pass has one output) when given ``-l``, and ``-l`` joins all of
 a command's files into one program, so a source that needs the link checks runs on its own.
 
-Messages come back raw (assembled-source line numbers); :mod:`shadertoy_cli.lint` maps them to
+Messages come back raw (assembled-source line numbers); :mod:`shadertoy_cli.lint.engine` maps them to
 the user's files.
 """
 

@@ -603,7 +603,7 @@ def shader_to_json(shader: Shader, fallback_name: str = "") -> dict[str, Any]:
 
 def export_folder(folder: str | os.PathLike[str], output: str | os.PathLike[str]) -> Path:
     """``shadertoy export``: the shader folder as the site's JSON, written atomically."""
-    from shadertoy_cli.output import atomic_path
+    from shadertoy_cli.media.output import atomic_path
 
     f = Path(folder)
     if not f.is_dir():

@@ -17,10 +17,10 @@ import itertools
 import re
 import sys
 
-from shadertoy_cli.analysis import BRACE_RE, Analysis
+from shadertoy_cli.checks.analysis import BRACE_RE, Analysis
 from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.passes import ENTRY_POINTS
-from shadertoy_cli.preprocessor import PREDEFINED_MACROS, Undecidable, evaluate
+from shadertoy_cli.checks.preprocessor import PREDEFINED_MACROS, Undecidable, evaluate
 
 # (no leading \b in patterns run over whole files: it defeats re's literal-prefix search)
 _CALL_RE = re.compile(r"([A-Za-z_]\w*)\s*\(")

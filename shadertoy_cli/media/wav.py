@@ -12,7 +12,7 @@ from typing import Iterable
 
 import numpy as np
 
-from shadertoy_cli.output import atomic_path
+from shadertoy_cli.media.output import atomic_path
 
 SAMPLE_RATE = 44100
 BLOCK_SAMPLES = 512 * 512

@@ -10,12 +10,9 @@ from __future__ import annotations
 
 import operator
 import re
-from typing import TYPE_CHECKING
+from typing import Sequence
 
 from shadertoy_cli.passes import PassKind
-
-if TYPE_CHECKING:
-    from shadertoy_cli.analysis import Analysis
 
 KEYWORD_RE = re.compile(r"[ \t]*#[ \t]*(\w*)")
 NAME_RE = re.compile(r"[ \t]*([A-Za-z_]\w*)(\()?")
@@ -148,28 +145,31 @@ def _pp_binary(toks: list[tuple[str, str]], pos: int, min_prec: int) -> tuple[in
     return left, pos
 
 
-def regions(a: Analysis) -> tuple[list[tuple[int, int]], dict[str, object]]:
+def regions(kind: PassKind, text: str, directives: Sequence[re.Match[str]], *,
+            after_common: bool) -> tuple[list[tuple[int, int]], dict[str, object]]:
     """Spans of the code that the compiler may not see: inactive branches of #if / #ifdef /
     #ifndef / #elif / #else, and branches whose condition cannot be decided here (a macro of
     Common's in a pass compiled after it, an identifier that is no macro), and the macros
-    defined in the code the compiler sees: name -> replacement text (or a marker)."""
-    kind = a.pass_.kind
+    defined in the code the compiler sees: name -> replacement text (or a marker).
+
+    ``text`` is the pass's code with comments blanked, ``directives`` the matches of its
+    preprocessor lines in it; ``after_common``: compiled after a Common pass whose macros are
+    not known here."""
     macros: dict[str, object] = dict(PREDEFINED_MACROS)
     if kind is not PassKind.COMMON:
         macros["HW_PERFORMANCE"] = "1"
     else:
         macros["HW_PERFORMANCE"] = _UNKNOWN  # defined in the passes, not in Common alone
-    strict = not a.after_common
+    strict = not after_common
     spans: list[tuple[int, int]] = []
     # stack of (state of the enclosing code, state of the branch, whether a branch was taken:
     # _ACTIVE yes, _UNSURE maybe, _INACTIVE no)
     stack: list[tuple[int, int, int]] = []
     state = _ACTIVE
     span_start = -1
-    text = a.blanked
-    if not a.directives:
+    if not directives:
         return spans, macros
-    for d in a.directives:
+    for d in directives:
         km = KEYWORD_RE.match(d.group())
         word = km.group(1)
         rest = d.group()[km.end():].replace("\\\n", " ")

@@ -1,7 +1,7 @@
 """The GL side: one context, the compiled passes, frames in and pixel arrays out.
 
 ``Renderer`` owns every GL object it creates and releases them all in ``close()``. It runs in
-whatever process creates it; the public API in :mod:`shadertoy_cli.render` runs it in a worker
+whatever process creates it; the public API in :mod:`shadertoy_cli.render.api` runs it in a worker
 process so a runaway shader can be killed.
 
 Each frame runs the passes in the site's order (Buffer A-D, Cube A, Image). Buffers are RGBA32F
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from shadertoy_cli import inputs as inputs_mod
+from shadertoy_cli.media import textures as inputs_mod
 from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputError
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind

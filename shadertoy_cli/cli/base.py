@@ -1,0 +1,89 @@
+"""What every command shares: the error mapping, the option types and the common options."""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Any, Callable
+
+import click
+
+from shadertoy_cli import errors
+
+CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+
+class Group(click.Group):
+    """Turns the core's exceptions into ``message`` on stderr and the class's exit code."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except errors.UsageError as e:
+            click.echo(f"Error: {e}", err=True)
+            ctx.exit(e.exit_code)
+        except errors.ShadertoyError as e:
+            click.echo(str(e), err=True)
+            ctx.exit(e.exit_code)
+        except KeyboardInterrupt:
+            click.echo("interrupted", err=True)
+            ctx.exit(130)
+
+
+# --- option types ---------------------------------------------------------------------------
+
+class SizeType(click.ParamType):
+    name = "WxH"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[int, int]:
+        if isinstance(value, tuple):
+            return value
+        try:
+            w, h = (int(x) for x in str(value).lower().split("x"))
+        except ValueError:
+            self.fail(f"{value!r} is not a size like 640x360", param, ctx)
+        if not (1 <= w <= 16384 and 1 <= h <= 16384):
+            self.fail(f"size {w}x{h} is out of range (1..16384 each side)", param, ctx)
+        return w, h
+
+
+class MouseType(click.ParamType):
+    name = "X,Y[,CX,CY]"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[float, float, float, float]:
+        if isinstance(value, tuple):
+            return value
+        try:
+            parts = [float(x) for x in str(value).split(",")]
+        except ValueError:
+            self.fail(f"{value!r} is not X,Y or X,Y,CX,CY", param, ctx)
+        if len(parts) == 2:
+            # button held at X,Y after a click there on an earlier frame (the site's signs)
+            x, y = parts
+            return (x, y, x, -y)
+        if len(parts) == 4:
+            return tuple(parts)  # type: ignore[return-value]
+        self.fail(f"{value!r} is not X,Y or X,Y,CX,CY", param, ctx)
+
+
+class DateType(click.ParamType):
+    name = "YYYY-MM-DDTHH:MM:SS"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> dt.datetime:
+        if isinstance(value, dt.datetime):
+            return value
+        try:
+            return dt.datetime.fromisoformat(str(value))
+        except ValueError:
+            self.fail(f"{value!r} is not a date like 2025-01-01T12:00:00", param, ctx)
+
+
+def positive(name: str, allow_zero: bool = False) -> Callable[[Any, Any, Any], Any]:
+    def check(ctx: Any, param: Any, value: Any) -> Any:
+        if value is None:
+            return value
+        if value < 0 or (value == 0 and not allow_zero):
+            raise click.BadParameter(f"{name} must be {'>= 0' if allow_zero else '> 0'}, "
+                                     f"got {value:g}")
+        return value
+
+    return check

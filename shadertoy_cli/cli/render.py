@@ -1,0 +1,96 @@
+"""``shadertoy render`` and ``shadertoy info``: thin wrappers over :mod:`shadertoy_cli.render.job`."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import click
+
+from shadertoy_cli.cli.base import CONTEXT_SETTINGS, DateType, MouseType, SizeType, positive
+from shadertoy_cli.frame import DEFAULT_DATE
+
+
+# --- render ---------------------------------------------------------------------------------
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+@click.argument("shader")
+@click.option("-o", "--output", required=True,
+              help="Output: .png .exr .jpg (a still), .gif (an animation), a pattern like "
+                   "frames/%04d.png (a sequence), .wav (the Sound pass), or - for stdout.")
+@click.option("--size", type=SizeType(), help="Render size, e.g. 640x360 (default: the "
+              "chapter's size, else 640x360).")
+@click.option("--time", "time_", type=float, callback=positive("--time", True),
+              help="iTime of a still (implies iFrame = round(T*fps)).")
+@click.option("--frame", type=int, callback=positive("--frame", True),
+              help="iFrame of a still (implies iTime = N/fps).")
+@click.option("--fps", type=float, callback=positive("--fps"),
+              help="Frames per second: iFrameRate, iTimeDelta = 1/fps, and the GIF's speed "
+                   "(default 60 for stills, the chapter's GIF fps or 30 for animations).")
+@click.option("--start", type=float, callback=positive("--start", True),
+              help="iTime of an animation's first frame (default 0).")
+@click.option("--duration", type=float, callback=positive("--duration"),
+              help="Seconds of animation (default: the chapter's GIF duration, else 3), or of "
+                   "sound for .wav (default 60, as the site's export).")
+@click.option("--frames", "nframes", type=int, callback=positive("--frames"),
+              help="Number of frames of animation (instead of --duration).")
+@click.option("--mouse", type=MouseType(), help="iMouse: X,Y (button held there) or the raw "
+              "four values X,Y,CX,CY with the site's signs.")
+@click.option("--date", type=DateType(), help=f"iDate at iTime 0 (default "
+              f"{DEFAULT_DATE.isoformat()}, fixed so renders are reproducible).")
+@click.option("--timeout", type=float, default=60.0, show_default=True,
+              callback=positive("--timeout"),
+              help="Seconds the GL work of one frame may take before the render is stopped.")
+@click.option("--compile-timeout", type=float, default=60.0, show_default=True,
+              callback=positive("--compile-timeout"),
+              help="Seconds making the GL context and compiling every pass may take.")
+@click.option("--stand-in", type=click.Path(exists=True, dir_okay=False),
+              help="An image bound in place of inputs that cannot exist offline (webcam, mic, "
+                   "music, video).")
+@click.option("--no-zero-init", is_flag=True,
+              help="Leave uninitialised variables alone (WebGL zeroes them; for comparison).")
+def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
+           fps: float | None, start: float | None, duration: float | None,
+           nframes: int | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
+           stand_in: str | None,
+           no_zero_init: bool) -> None:
+    """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
+    from shadertoy_cli.render import job as jobs
+
+    if time_ is not None and frame is not None:
+        raise click.UsageError("give --time or --frame, not both")
+    if duration is not None and nframes is not None:
+        raise click.UsageError("give --duration or --frames, not both")
+    job = jobs.RenderJob(
+        shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
+        start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
+        timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init, stand_in=stand_in,
+    )
+    show_progress = sys.stderr.isatty()
+    bar_ctx: Any = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar_ctx
+        if not show_progress or total <= 1:
+            return
+        if bar_ctx is None:
+            bar_ctx = click.progressbar(length=total, label="rendering", file=sys.stderr)
+            bar_ctx.__enter__()
+        bar_ctx.update(1)
+        if done == total:
+            bar_ctx.__exit__(None, None, None)
+
+    written = jobs.run_render(job, progress=progress, stdout=sys.stdout.buffer)
+    for path in written:
+        click.echo(path, err=True)
+
+
+# --- info -----------------------------------------------------------------------------------
+
+@click.command(context_settings=CONTEXT_SETTINGS)
+def info() -> None:
+    """Print the GL, glslang and OpenImageIO versions: what a bug report needs."""
+    from shadertoy_cli.render import job as jobs
+
+    for key, value in jobs.environment_info().items():
+        click.echo(f"{key}: {value}")

@@ -1,0 +1,1 @@
+"""Golden frames: manifests of cases, references, comparison, reports, the pytest plugin."""
