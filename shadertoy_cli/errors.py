@@ -1,14 +1,78 @@
-"""The one exception hierarchy. Each class carries the exit code the CLI uses for it."""
+"""The one exception hierarchy, and the one place a message is formatted.
+
+Every error this package raises on purpose is a :class:`ShadertoyError`: a message, and where
+it is known, the place it is about (``path``, ``line``, ``column``). ``str(err)`` is the line the
+user sees, formatted here alone, as compilers write it::
+
+    path:line:col: error: message
+
+Each class carries the exit code the CLI uses for it (2 for usage errors, 1 otherwise). Code that
+needs the place reads the attributes; nothing parses the text back.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 
+def format_place(path: str | None, line: int | None = None, column: int | None = None) -> str:
+    """``path``, ``path:line`` or ``path:line:col`` ("" without a path)."""
+    if not path:
+        return ""
+    place = str(path)
+    if line is not None:
+        place += f":{line}"
+        if column is not None:
+            place += f":{column}"
+    return place
+
+
+def format_message(message: str, path: str | None = None, line: int | None = None,
+                   column: int | None = None, severity: str = "error") -> str:
+    """The one format of a user-facing message: ``path:line:col: error: message``, or
+    ``error: message`` when there is no place."""
+    place = format_place(path, line, column)
+    return f"{place}: {severity}: {message}" if place else f"{severity}: {message}"
+
+
 class ShadertoyError(Exception):
-    """Base of every error this package raises on purpose. ``str(err)`` is the user's message."""
+    """Base of every error this package raises on purpose. ``str(err)`` is the user's message.
+
+    ``message`` is the text alone; ``path``, ``line`` and ``column`` the place it is about,
+    where one is known. Extra lines (a quoted source line, a hint) go in ``detail``."""
 
     exit_code = 1
+
+    def __init__(self, message: str, *, path: str | None = None, line: int | None = None,
+                 column: int | None = None, detail: str | None = None):
+        self.message = message
+        self.path = None if path is None else str(path)
+        self.line = line
+        self.column = column
+        self.detail = detail
+        super().__init__(message)
+
+    def __str__(self) -> str:
+        if self.path is None and _PREFORMATTED(self.message):
+            text = self.message  # TRANSITIONAL: a raise site that still formats by hand
+        else:
+            text = format_message(self.message, self.path, self.line, self.column)
+        return f"{text}\n{self.detail}" if self.detail else text
+
+    def __reduce__(self):  # keep the place when pickled across the worker pipe
+        return (_rebuild, (type(self), self.message, self.path, self.line, self.column,
+                           self.detail))
+
+
+def _PREFORMATTED(message: str) -> bool:
+    return message.startswith("error:") or ": error: " in message.split("\n", 1)[0]
+
+
+def _rebuild(cls: type, message: str, path: str | None, line: int | None, column: int | None,
+             detail: str | None) -> ShadertoyError:
+    err = cls.__new__(cls)
+    ShadertoyError.__init__(err, message, path=path, line=line, column=column, detail=detail)
+    return err
 
 
 class UsageError(ShadertoyError):
@@ -38,16 +102,17 @@ class Diagnostic:
     source_line: str | None = None  # the offending line of the user's source, for display
 
     def format(self, with_source: bool = True) -> str:
-        place = self.path
-        if self.line is not None:
-            place += f":{self.line}"
-            if self.column is not None:
-                place += f":{self.column}"
         code = f" [{self.code}]" if self.code else ""
-        text = f"{place}: {self.severity}: {self.message}{code}"
+        text = format_message(self.message + code, self.path, self.line, self.column,
+                              self.severity)
         if with_source and self.source_line is not None:
             text += "\n    " + self.source_line.rstrip()
         return text
+
+    @classmethod
+    def from_error(cls, err: ShadertoyError, path: str = "<input>") -> "Diagnostic":
+        """An error that stopped a check, as a diagnostic at its own place."""
+        return cls(err.path or path, err.line, err.column, "error", err.message)
 
 
 class CompileError(ShadertoyError):
@@ -56,7 +121,18 @@ class CompileError(ShadertoyError):
     def __init__(self, diagnostics: list[Diagnostic]):
         self.diagnostics = list(diagnostics)
         errors = [d for d in self.diagnostics if d.severity == "error"] or self.diagnostics
-        super().__init__("\n".join(d.format() for d in errors))
+        first = errors[0] if errors else None
+        super().__init__(first.message if first else "compile failed",
+                         path=first.path if first else None,
+                         line=first.line if first else None,
+                         column=first.column if first else None)
+        self._text = "\n".join(d.format() for d in errors)
+
+    def __str__(self) -> str:
+        return self._text
+
+    def __reduce__(self):
+        return (CompileError, (self.diagnostics,))
 
 
 class GLUnavailable(ShadertoyError):

@@ -19,7 +19,7 @@ class Group(click.Group):
         try:
             return super().invoke(ctx)
         except errors.UsageError as e:
-            click.echo(f"Error: {e}", err=True)
+            click.echo(f"Error: {e.message if e.path is None else e}", err=True)
             ctx.exit(e.exit_code)
         except errors.ShadertoyError as e:
             click.echo(str(e), err=True)
