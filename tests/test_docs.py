@@ -46,3 +46,30 @@ def test_docs_links_resolve():
 
     for target in re.findall(r"\]\(((?:docs|chapters)/[^)#]+)\)", readme):
         assert (ROOT / target).exists(), target
+
+
+def test_python_api_examples_run(monkeypatch):
+    """docs/api.md's examples, run as doctests from the repository root."""
+    import doctest
+
+    monkeypatch.chdir(ROOT)
+    failures, tried = doctest.testfile(
+        str(ROOT / "docs" / "api.md"), module_relative=False, report=True,
+        optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert tried > 15 and failures == 0
+
+
+def test_public_api_names_resolve():
+    import shadertoy_cli
+
+    for name in shadertoy_cli.__all__:
+        assert getattr(shadertoy_cli, name) is not None, name
+
+
+def test_no_public_name_is_shadowed_by_a_subpackage():
+    import pkgutil
+
+    import shadertoy_cli
+
+    subpackages = {m.name for m in pkgutil.iter_modules(shadertoy_cli.__path__)}
+    assert not subpackages & set(shadertoy_cli.__all__)
