@@ -21,7 +21,7 @@ spec.loader.exec_module(cli_reference)
 def test_every_command_has_help(path):
     cmd: click.Command = cli
     for name in path:
-        cmd = cmd.commands[name]  # type: ignore[attr-defined]
+        cmd = cmd.get_command(click.Context(cmd), name)  # type: ignore[attr-defined]
     assert cmd.help and len(cmd.help.strip()) > 10
     for p in cmd.params:
         if isinstance(p, click.Option):
@@ -73,3 +73,16 @@ def test_no_public_name_is_shadowed_by_a_subpackage():
 
     subpackages = {m.name for m in pkgutil.iter_modules(shadertoy_cli.__path__)}
     assert not subpackages & set(shadertoy_cli.__all__)
+
+
+def test_the_cli_imports_only_what_a_command_needs():
+    """`shadertoy render` pays for neither lint's nor golden's imports (start-up speed)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from shadertoy_cli.cli import cli; "
+            "cli.get_command(None, 'render'); "
+            "print(sorted(m for m in sys.modules if m.startswith('shadertoy_cli.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert "shadertoy_cli.lint" not in out and "shadertoy_cli.golden" not in out

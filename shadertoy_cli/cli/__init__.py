@@ -2,29 +2,50 @@
 
 Nothing here renders, assembles or compares by itself: each command module is a thin layer
 over the core package it names (``render``, ``lint``, ``golden``, ``site``, ``chapters``).
+A command's module is imported only when that command runs (or for ``--help``), so
+``shadertoy render`` does not pay for lint's or golden's imports.
 """
 
 from __future__ import annotations
+
+import importlib
 
 import click
 
 from shadertoy_cli import __version__
 from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group
-from shadertoy_cli.cli.chapters import chapters
-from shadertoy_cli.cli.golden import golden_group
-from shadertoy_cli.cli.lint import lint_command
-from shadertoy_cli.cli.render import info, render
-from shadertoy_cli.cli.site import export_cmd, import_cmd
+
+#: command name -> "module:attribute" of its click command
+COMMANDS = {
+    "render": "shadertoy_cli.cli.render:render",
+    "lint": "shadertoy_cli.cli.lint:lint_command",
+    "golden": "shadertoy_cli.cli.golden:golden_group",
+    "import": "shadertoy_cli.cli.site:import_cmd",
+    "export": "shadertoy_cli.cli.site:export_cmd",
+    "chapters": "shadertoy_cli.cli.chapters:chapters",
+    "info": "shadertoy_cli.cli.render:info",
+}
 
 
-@click.group(cls=Group, context_settings=CONTEXT_SETTINGS)
+class LazyGroup(Group):
+    """A group whose commands are imported on first use."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        target = COMMANDS.get(cmd_name)
+        if target is None:
+            return None
+        module, attr = target.split(":")
+        command: click.Command = getattr(importlib.import_module(module), attr)
+        return command
+
+
+@click.group(cls=LazyGroup, context_settings=CONTEXT_SETTINGS)
 @click.version_option(__version__, prog_name="shadertoy")
 def cli() -> None:
     """Render, validate and golden-check Shadertoy shaders headless, as shadertoy.com runs them."""
-
-
-for _command in (render, lint_command, golden_group, import_cmd, export_cmd, chapters, info):
-    cli.add_command(_command)
 
 
 def main() -> None:
