@@ -5,7 +5,8 @@
    (shaders/plasma.glsl) and a two-buffer one (shaders/blur). The bar is 1.5x for the
    draw-heavy shader and for the two-buffer GIF.
    An ablation then undoes each choice behind the two-buffer GIF's ratio, one at a time.
-2. Start-up: the whole process of a single-frame PNG render against `python -c "import moderngl"`.
+2. Start-up: the whole process of a single-frame PNG render of the draw-heavy shader against the
+   minimal moderngl script that does the same draw (bench/minimal_render.py); the bar is 1.2x.
 3. Per-stage costs: context, compile, draw, readback, encode.
 4. The GIF encoder, chosen by measurement: speed, file size, and banding on a gradient.
 5. Lint (when bench/bench_lint.py is present): linting 100 shaders against glslangValidator alone.
@@ -149,10 +150,17 @@ def bench_ablation() -> dict:
             "gif_ratio": {k: min(v) / draw for k, v in gifs.items()}}
 
 
-def bench_startup() -> dict:
+def bench_startup(pairs: int = 9) -> dict:
+    """A one-frame 640x360 PNG of the draw-heavy shader: the whole `shadertoy render` process
+    against the minimal moderngl script doing the same draw (bench/minimal_render.py), in
+    interleaved pairs; the median of the pairs' ratios."""
+    from shadertoy_cli.passes import PassKind
+    from shadertoy_cli.source import VERTEX_SHADER, assemble
+
     env = dict(os.environ)
     py = sys.executable
     shadertoy = str(Path(py).parent / "shadertoy")
+    shader_path = ROOT / "shaders" / "marcher.glsl"
 
     def timed(cmd: list[str]) -> float:
         t0 = time.perf_counter()
@@ -160,14 +168,20 @@ def bench_startup() -> dict:
         return time.perf_counter() - t0
 
     with tempfile.TemporaryDirectory() as d:
-        render_cmd = [shadertoy, "render", str(ROOT / "shaders" / "plasma.glsl"), "-o",
-                      f"{d}/x.png", "--size", "640x360"]
-        imp, ren = [], []
-        for _ in range(5):
-            imp.append(timed([py, "-c", "import moderngl"]))
-            ren.append(timed(render_cmd))
-    return {"import_moderngl_s": statistics.median(imp), "render_png_s": statistics.median(ren),
-            "ratio": statistics.median(ren) / statistics.median(imp)}
+        frag, vert = Path(d, "frag.glsl"), Path(d, "vert.glsl")
+        frag.write_text(assemble(load_shader(shader_path).image).source)
+        vert.write_text(VERTEX_SHADER)
+        minimal = [py, str(ROOT / "bench" / "minimal_render.py"), str(frag), str(vert),
+                   "640x360", f"{d}/m.png"]
+        render_cmd = [shadertoy, "render", str(shader_path), "-o", f"{d}/x.png",
+                      "--size", "640x360"]
+        timed(minimal), timed(render_cmd)  # warm the page cache
+        mins, rens = [], []
+        for _ in range(pairs):
+            mins.append(timed(minimal))
+            rens.append(timed(render_cmd))
+    return {"minimal_s": statistics.median(mins), "render_png_s": statistics.median(rens),
+            "ratio": statistics.median(r / m for r, m in zip(rens, mins)), "pairs": pairs}
 
 
 def bench_stages() -> dict:
@@ -302,6 +316,12 @@ def main() -> int:
                 verdict = "ok" if r[k] <= 1.5 else "OVER the 1.5x bar"
                 ok &= r[k] <= 1.5
                 print(f"{name} {k}: {r[k]:.2f}x pure draw ({verdict})")
+    if "startup" in report:
+        r = report["startup"]
+        ok &= r["ratio"] <= 1.2
+        print(f"start-up, one-frame PNG: {r['ratio']:.2f}x the minimal moderngl script "
+              f"({'ok' if r['ratio'] <= 1.2 else 'OVER the 1.2x bar'}; median of "
+              f"{r['pairs']} interleaved pairs)")
     if "lint" in report:
         r = report["lint"]
         ok &= r["ratio"] <= 1.5

@@ -59,7 +59,7 @@ class ShadertoyError(Exception):
             text = format_message(self.message, self.path, self.line, self.column)
         return f"{text}\n{self.detail}" if self.detail else text
 
-    def __reduce__(self):  # keep the place when pickled across the worker pipe
+    def __reduce__(self) -> tuple:  # keep the place when pickled across the worker pipe
         return (_rebuild, (type(self), self.message, self.path, self.line, self.column,
                            self.detail))
 
@@ -68,7 +68,7 @@ def _PREFORMATTED(message: str) -> bool:
     return message.startswith("error:") or ": error: " in message.split("\n", 1)[0]
 
 
-def _rebuild(cls: type, message: str, path: str | None, line: int | None, column: int | None,
+def _rebuild(cls: type[ShadertoyError], message: str, path: str | None, line: int | None, column: int | None,
              detail: str | None) -> ShadertoyError:
     err = cls.__new__(cls)
     ShadertoyError.__init__(err, message, path=path, line=line, column=column, detail=detail)
@@ -131,7 +131,7 @@ class CompileError(ShadertoyError):
     def __str__(self) -> str:
         return self._text
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple:
         return (CompileError, (self.diagnostics,))
 
 
