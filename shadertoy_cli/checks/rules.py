@@ -355,12 +355,6 @@ def channel_checks(shader: Shader, manifest: bool | None = None) -> list[Diagnos
     return out
 
 
-def shader_checks(shader: Shader, manifest: bool | None = None) -> list[Diagnostic]:
-    """Every site check of every pass of ``shader``, then the channel checks."""
-    out = [d for p in shader.passes.values() for d in site_checks(p, shader)]
-    return out + channel_checks(shader, manifest)
-
-
 def precheck(shader: Shader) -> None:
     """Raise :class:`CompileError` with every site-check error of the shader's passes."""
     diags = [d for p in shader.passes.values() for d in site_checks(p, shader)
