@@ -5,8 +5,8 @@ site's prefix, the pass header with the channel sampler types of ``Pass.channels
 in) without the renderer's zero initialisers, since the site compiles the user's code unchanged.
 Common is also compiled on its own under its own header, as the site does. glslang's messages
 are mapped back through the assembled source's line map; the site checks of
-:mod:`shadertoy_cli.checks.rules` run beside them, and where both report a line, the check's message
-(which says what to do) is kept and the compiler's dropped.
+:mod:`shadertoy_cli.checks.rules` run beside them, and where both report a line, the check's
+message (which says what to do) is kept and the compiler's dropped.
 
 Nothing here prints or imports click: :func:`lint_paths` returns a :class:`LintResult`, and
 :func:`format_report` turns it into one of the output formats.
@@ -28,7 +28,7 @@ from shadertoy_cli import __version__
 from shadertoy_cli.checks import rules as checks
 
 from shadertoy_cli.lint import glslang
-from shadertoy_cli.checks.analysis import is_word
+from shadertoy_cli.checks.analysis import Analysis, is_word
 from shadertoy_cli.errors import Diagnostic, ShadertoyError
 from shadertoy_cli.passes import PASS_FILES, Pass, PassKind
 from shadertoy_cli.shader import Shader, load_folder, load_shader, read_source
@@ -144,10 +144,10 @@ class _Unit:
     shader_index: int
     pass_: Pass
     assembled: Assembled
-    analyses: list[checks.Analysis]  # the user code in it: [Common,] this pass
+    analyses: list[Analysis]  # the user code in it: [Common,] this pass
 
 
-def needs_link(analyses: Sequence[checks.Analysis]) -> bool:
+def needs_link(analyses: Sequence[Analysis]) -> bool:
     """Whether glslang's link stage could find something in this code: a prototype (a called
     function may have no body; calls through prototypes are also the only way to recurse
     through other functions, since GLSL needs a function declared before its use), a function
@@ -170,8 +170,8 @@ def needs_link(analyses: Sequence[checks.Analysis]) -> bool:
 
 def _units(index: int, shader: Shader) -> list[_Unit]:
     common = shader.common
-    analyses = {name: checks.Analysis(p, after_common=common is not None
-                                      and p.kind is not PassKind.COMMON)
+    analyses = {name: Analysis(p, after_common=common is not None
+                               and p.kind is not PassKind.COMMON)
                 for name, p in shader.passes.items()}
     out = []
     for name, p in shader.passes.items():
@@ -456,12 +456,23 @@ def _github_escape(text: str, prop: bool = False) -> str:
     return text
 
 
+#: SARIF's rule for glslang's own messages (they have no code)
+_GLSLANG_RULE = {"id": "glslang",
+                 "shortDescription": {"text": "GLSL ES 3.00 compile error (glslangValidator, "
+                                              "as the site's WebGL2 compiler reports it)"},
+                 "defaultConfiguration": {"level": "error"}}
+
+
+def _sarif_rules() -> list[dict]:
+    """SARIF's ``tool.driver.rules``: one per site rule, then glslang's."""
+    return [{"id": r.code, "shortDescription": {"text": r.summary},
+             "fullDescription": {"text": r.description},
+             "defaultConfiguration": {"level": r.severity}}
+            for r in checks.RULES] + [_GLSLANG_RULE]
+
+
 def _sarif(result: LintResult) -> dict:
-    rules = [{"id": code, "shortDescription": {"text": text},
-              "defaultConfiguration": {"level": "warning" if code == "ST009" else "error"}}
-             for code, text in checks.RULES.items()]
-    rules.append({"id": "glslang", "shortDescription": {"text": "GLSL ES 3.00 compile error "
-                  "(glslangValidator, as the site's WebGL2 compiler reports it)"}})
+    rules = _sarif_rules()
     index = {r["id"]: i for i, r in enumerate(rules)}
     results = []
     for d in result.diagnostics:
