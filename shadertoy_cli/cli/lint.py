@@ -6,6 +6,7 @@ from typing import Any
 
 import click
 
+from shadertoy_cli.checks.rules import rule_list
 from shadertoy_cli.cli.base import CONTEXT_SETTINGS
 
 from shadertoy_cli.lint import glslang
@@ -19,7 +20,9 @@ def _jobs(ctx: Any, param: Any, value: int | None) -> int | None:
     return value
 
 
-@click.command("lint", context_settings=CONTEXT_SETTINGS)
+@click.command("lint", context_settings=CONTEXT_SETTINGS,
+               epilog="\b\nThe site's rules (a message ends with its code; docs/lint.md has "
+                      "them in full):\n" + rule_list())
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
 @click.option("--format", "fmt", type=click.Choice(lint.FORMATS), default="gcc",
               show_default=True,
@@ -39,7 +42,7 @@ def lint_command(ctx: click.Context, paths: tuple[str, ...], fmt: str, strict: b
 
     PATH is a .glsl file, a shader folder, a directory (searched recursively) or a chapter
     name. Every pass is assembled as the site assembles it and compiled with
-    glslangValidator; the site's own rules (ST001-ST010) are checked beside it. Messages
+    glslangValidator; the site's own rules (below) are checked beside it. Messages
     point at your own files and lines. Exit status: 0 clean, 1 errors (or warnings with
     --strict), 2 usage errors.
     """
