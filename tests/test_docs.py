@@ -1,5 +1,5 @@
-"""The documentation matches the code: every command has help, the CLI reference is current,
-the README opens with the set-up contract."""
+"""The documentation matches the code: every command has help, the CLI reference and the table
+of lint's rules are current, the README opens with the set-up contract."""
 
 from __future__ import annotations
 
@@ -15,6 +15,10 @@ ROOT = Path(__file__).resolve().parent.parent
 spec = importlib.util.spec_from_file_location("cli_reference", ROOT / "scripts" / "cli_reference.py")
 cli_reference = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(cli_reference)
+spec = importlib.util.spec_from_file_location("rules_reference",
+                                              ROOT / "scripts" / "rules_reference.py")
+rules_reference = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(rules_reference)
 
 
 @pytest.mark.parametrize("path", cli_reference.commands(cli)[1:], ids=" ".join)
@@ -31,6 +35,12 @@ def test_every_command_has_help(path):
 def test_cli_reference_is_current():
     assert (ROOT / "docs" / "cli.md").read_text(encoding="utf-8") == cli_reference.reference(), \
         "docs/cli.md is stale: run `python scripts/cli_reference.py`"
+
+
+def test_rules_table_is_current():
+    text = (ROOT / "docs" / "lint.md").read_text(encoding="utf-8")
+    assert text == rules_reference.rewrite(text), \
+        "docs/lint.md's table of rules is stale: run `python scripts/rules_reference.py`"
 
 
 def test_readme_opens_with_the_two_commands():
