@@ -6,6 +6,7 @@ for what the corpus cannot show, the few below. No glslang here: only the rules 
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -15,7 +16,7 @@ from click.testing import CliRunner
 from shadertoy_cli.checks import rules
 from shadertoy_cli.cli import cli
 from shadertoy_cli.errors import Diagnostic
-from shadertoy_cli.lint.engine import collect
+from shadertoy_cli.lint.engine import LintResult, collect, format_report
 from shadertoy_cli.shader import Shader, load_folder
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -84,3 +85,17 @@ def test_manifest_rules_are_left_out_of_site_checks(tmp_path):
     assert rules.site_checks(shader.image, shader) == []
     assert [d.code for d in rules.channel_checks(shader)] == ["ST009"]
     rules.precheck(shader)  # a render does not need the manifest's bindings to be complete
+
+
+def test_sarif_rules_come_from_the_table():
+    result = LintResult([Diagnostic("a.glsl", 3, 25, "warning", "unbound", "ST009"),
+                         Diagnostic("a.glsl", 4, 1, "error", "syntax error")], shaders=1)
+    run = json.loads(format_report(result, "sarif"))["runs"][0]
+    descriptors = run["tool"]["driver"]["rules"]
+    assert [d["id"] for d in descriptors] == CODES + ["glslang"]
+    for r, d in zip(rules.RULES, descriptors):
+        assert (d["shortDescription"]["text"], d["fullDescription"]["text"],
+                d["defaultConfiguration"]["level"]) == (r.summary, r.description, r.severity)
+    assert [(x["ruleId"], descriptors[x["ruleIndex"]]["id"], x["level"])
+            for x in run["results"]] == [("ST009", "ST009", "warning"),
+                                         ("glslang", "glslang", "error")]
