@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 DEFAULT_DATE = _dt.datetime(2025, 1, 1, 12, 0, 0)
 DEFAULT_FPS = 60.0
 SAMPLE_RATE = 44100.0
+#: The largest render width or height, in pixels.
+MAX_SIZE = 16384
 
 
 def date_uniform(when: _dt.datetime) -> tuple[float, float, float, float]:

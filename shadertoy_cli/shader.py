@@ -1,10 +1,17 @@
-"""The shader model: a set of passes, loaded from a file, a shader folder or a chapter name."""
+"""The shader model: a set of passes, loaded from a file, a shader folder or a chapter name.
+
+:func:`locate` is the one place a name a user gives ("shader.glsl", "shaders/blur", "04",
+"lighting") becomes a file or folder; a folder's ``shadertoy.toml`` and ``chapter.toml`` travel
+with the :class:`Shader` loaded from it, so no caller reads them again.
+"""
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from shadertoy_cli.chapters import ChapterMeta, find_chapter, read_chapter_meta
 from shadertoy_cli.errors import InputError, ShaderNotFound
 from shadertoy_cli.manifest import Manifest, load_manifest
 from shadertoy_cli.passes import PASS_FILES, RENDER_ORDER, Pass, PassKind
@@ -22,6 +29,8 @@ class Shader:
     title: str | None = None
     #: the folder's shadertoy.toml, when it has one (channel bindings are already in the passes)
     manifest: Manifest | None = None
+    #: the folder's chapter.toml, when it has one: default size, still time, GIF, golden frames
+    chapter: ChapterMeta | None = None
 
     @classmethod
     def from_code(cls, code: str, path: str = "<string>") -> "Shader":
@@ -88,28 +97,38 @@ def load_folder(folder: Path) -> Shader:
                                  f"{name}, but there is no {PASS_FILES[name][1]}")
     if "Image" not in passes and "Sound" not in passes:
         raise ShaderNotFound(f"{folder}: error: no image.glsl in this folder")
-    title = None
-    toml = folder / "chapter.toml"
-    if toml.is_file():
-        from shadertoy_cli.chapters import read_chapter_toml
-
-        title = read_chapter_toml(toml).get("title")
+    chapter = read_chapter_meta(folder)
+    title = chapter.title if chapter else None
     if title is None and manifest:
         title = manifest.meta.get("name")
-    return Shader(passes, str(folder), title, manifest)
+    return Shader(passes, str(folder), title, manifest, chapter)
 
 
-def load_shader(spec: str | Path) -> Shader:
-    """A shader from a ``.glsl`` file, a shader folder, or a chapter number/slug ("04", "lighting")."""
+def locate(spec: str | os.PathLike[str], base: Path | None = None) -> Path:
+    """The file or folder ``spec`` names: a path (relative to ``base`` when given) that exists,
+    else a chapter by number, slug or folder name ("4", "04", "lighting", "04-lighting")."""
     p = Path(spec)
-    if p.is_file():
-        return Shader.from_code(read_source(p), str(p))
-    if p.is_dir():
-        return load_folder(p)
-    from shadertoy_cli.chapters import find_chapter
-
+    if base is not None and not p.is_absolute():
+        p = base / p
+    if p.exists():
+        return p
     chapter = find_chapter(str(spec))
     if chapter is not None:
-        return load_folder(chapter.path)
-    raise ShaderNotFound(f"{spec}: error: no such file, shader folder or chapter "
-                         "(see `shadertoy chapters`)")
+        return chapter.path
+    raise ShaderNotFound("no such file, shader folder or chapter (see `shadertoy chapters`)",
+                         path=str(spec))
+
+
+def load_path(path: Path) -> Shader:
+    """The shader at ``path``: a folder (every pass file in it) or one ``.glsl`` file."""
+    if path.is_dir():
+        return load_folder(path)
+    if not path.is_file():
+        raise InputError("not a regular file or folder", path=str(path))
+    return Shader.from_code(read_source(path), str(path))
+
+
+def load_shader(spec: str | os.PathLike[str]) -> Shader:
+    """A shader from a ``.glsl`` file, a shader folder, or a chapter number/slug ("04",
+    "lighting"): whatever :func:`locate` finds."""
+    return load_path(locate(spec))

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import click
 
-from shadertoy_cli import errors
 from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group, SizeType
 
 
@@ -25,12 +24,9 @@ def chapters(ctx: click.Context) -> None:
 @click.argument("name")
 def chapters_show(name: str) -> None:
     """Print a chapter's image.glsl, ready to paste into the site's Image tab."""
-    from shadertoy_cli.chapters import find_chapter
+    from shadertoy_cli.shader import load_shader
 
-    ch = find_chapter(name)
-    if ch is None:
-        raise errors.ShaderNotFound(f"{name}: error: no such chapter (see `shadertoy chapters`)")
-    click.echo(ch.image.read_text(encoding="utf-8"), nl=False)
+    click.echo(load_shader(name).image.code, nl=False)
 
 
 @chapters.command("sheet", context_settings=CONTEXT_SETTINGS)

@@ -22,8 +22,9 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from shadertoy_cli.golden import compare
-from shadertoy_cli.errors import InputError, UsageError
+from shadertoy_cli.errors import InputError, ShaderNotFound, UsageError
 from shadertoy_cli.frame import DEFAULT_FPS, FrameInputs, single_frame
+from shadertoy_cli.shader import locate
 
 MANIFEST_NAME = "golden.toml"
 CHAPTER_TOML = "chapter.toml"
@@ -243,18 +244,6 @@ def _merge(defaults: dict[str, Any], own: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _resolve_shader(spec: str, base: Path) -> str | None:
-    p = Path(spec)
-    if not p.is_absolute():
-        p = base / p
-    if p.exists():
-        return str(p)
-    from shadertoy_cli.chapters import find_chapter
-
-    ch = find_chapter(spec)
-    return str(ch.path) if ch is not None else None
-
-
 def load_manifest(path: str | os.PathLike[str]) -> Manifest:
     """A ``golden.toml``: ``references``, ``[defaults]`` and ``[[case]]`` tables."""
     path = Path(path)
@@ -294,11 +283,12 @@ def load_manifest(path: str | os.PathLike[str]) -> Manifest:
                                       "'_' or '-' (it names the reference files)")
         if any(c.name == name for c in cases):
             raise where.error("name", f"{label}: a case named {name!r} is already defined")
-        shader = _resolve_shader(table["shader"], path.parent)
-        if shader is None:
+        try:
+            shader = str(locate(table["shader"], base=path.parent))
+        except ShaderNotFound:
             raise where.error("shader", f"{label}: shader {table['shader']!r} not found (no "
                                         f"such file or folder beside {path.name}, nor a "
-                                        "chapter of that name)")
+                                        "chapter of that name)") from None
         settings = _merge(defaults, _frame_settings(table, where))
         hint = f"shadertoy golden update {path} --only {name}"
         cases.append(_build_case(name, shader, settings, references, suite, hint, where))
@@ -336,7 +326,10 @@ def collect(targets: Iterable[str]) -> list[Manifest]:
     chapter folders, each a manifest), or chapter names ("04", "lighting")."""
     out: list[Manifest] = []
     for target in targets:
-        p = Path(target)
+        try:
+            p = locate(target)
+        except ShaderNotFound:
+            raise UsageError(f"{target}: no such manifest, folder or chapter") from None
         if p.is_file():
             out.append(load_chapter(p.parent) if p.name == CHAPTER_TOML else load_manifest(p))
         elif p.is_dir():
@@ -356,12 +349,7 @@ def collect(targets: Iterable[str]) -> list[Manifest]:
                                      "with a [golden] table in it")
                 out.extend(found)
         else:
-            from shadertoy_cli.chapters import find_chapter
-
-            ch = find_chapter(target)
-            if ch is None:
-                raise UsageError(f"{target}: no such manifest, folder or chapter")
-            out.append(load_chapter(ch.path))
+            raise UsageError(f"{target}: no such manifest, folder or chapter")
     return out
 
 

@@ -31,7 +31,7 @@ from shadertoy_cli.lint import glslang
 from shadertoy_cli.checks.analysis import is_word
 from shadertoy_cli.errors import Diagnostic, ShadertoyError
 from shadertoy_cli.passes import PASS_FILES, Pass, PassKind
-from shadertoy_cli.shader import Shader, load_folder, load_shader, read_source
+from shadertoy_cli.shader import Shader, load_folder, load_path, locate, read_source
 from shadertoy_cli.source import Assembled, assemble
 
 FORMATS = ("gcc", "json", "sarif", "github")
@@ -99,8 +99,9 @@ def _walk(root: Path) -> Iterable[Path]:
 
 
 def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
-    """The shaders named by files, folders (searched recursively) and chapter names, each once;
-    a diagnostic in place of each that cannot be loaded."""
+    """The shaders named by files, folders (searched recursively) and chapter names (as
+    :func:`~shadertoy_cli.shader.locate` finds them), each once; a diagnostic in place of each
+    that cannot be loaded."""
     out: list[Shader | Diagnostic] = []
     seen: set[str] = set()
 
@@ -115,7 +116,11 @@ def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
             out.append(_error_diag(e))
 
     for spec in specs:
-        p = Path(spec)
+        try:
+            p = locate(spec)
+        except ShadertoyError as e:
+            out.append(_error_diag(e))
+            continue
         if p.is_dir():
             found = list(_walk(p))
             if not found:
@@ -130,10 +135,10 @@ def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
             # one tab of a multi-pass shader (a pre-commit hook passes single files): lint the
             # whole shader, since Common's code is compiled into every other pass
             add(p.parent, lambda p=p: load_folder(p.parent))
-        elif p.exists() and not p.is_file():
+        elif not p.is_file():
             out.append(Diagnostic(spec, None, None, "error", "not a regular file or folder"))
         else:
-            add(p, lambda spec=spec: load_shader(spec))
+            add(p, lambda p=p: load_path(p))
     return out
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 import datetime as dt
 import shutil
 import subprocess
-from pathlib import Path
 from dataclasses import dataclass
 from typing import BinaryIO, Callable
 
@@ -18,7 +17,6 @@ from shadertoy_cli import __version__
 from shadertoy_cli.media import output
 
 from shadertoy_cli.media import wav as sound
-from shadertoy_cli.chapters import find_chapter
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
@@ -65,11 +63,10 @@ class ResolvedJob:
 
 
 def resolve(job: RenderJob) -> ResolvedJob:
-    """Fill in defaults (from the chapter, when one is named) and check the options fit."""
+    """Fill in defaults (from the folder's chapter.toml, when it has one) and check the options
+    fit."""
     shader = load_shader(job.shader)
-    # a chapter's folder, whether it was named by number, slug or path, gives the defaults
-    folder = Path(shader.path)
-    chapter = find_chapter(folder.name) if (folder / "chapter.toml").is_file() else None
+    chapter = shader.chapter  # however the folder was named: number, slug or path
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
     if spec.kind == "wav":
@@ -79,7 +76,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
                            job.duration or sound.DEFAULT_DURATION)
     multi = spec.multi_frame or animated_stdout
-    size = job.size or (chapter.size if chapter else DEFAULT_SIZE)
+    size = job.size or (chapter.size if chapter else None) or DEFAULT_SIZE
     extra = {"mouse": job.mouse or (0.0, 0.0, 0.0, 0.0), "date": job.date or DEFAULT_DATE}
     if multi:
         if job.time is not None or job.frame is not None:
@@ -105,7 +102,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         fps = job.fps or DEFAULT_FPS
         t = job.time
         if t is None and job.frame is None:
-            t = chapter.still_time if chapter else 0.0
+            t = (chapter.still_time if chapter else None) or 0.0
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
     # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
     frames, emit = plan_frames(shader, frames)
