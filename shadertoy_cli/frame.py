@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import datetime as _dt
 from dataclasses import dataclass, field
+from typing import Sequence
 
 #: iDate used when none is given: a fixed instant, so renders are reproducible.
 DEFAULT_DATE = _dt.datetime(2025, 1, 1, 12, 0, 0)
 DEFAULT_FPS = 60.0
-SAMPLE_RATE = 44100.0
+#: iSampleRate: the site's audio runs at 44.1 kHz (the Sound pass and its WAV export too).
+SAMPLE_RATE = 44100
 #: The largest render width or height, in pixels.
 MAX_SIZE = 16384
 
@@ -21,6 +23,17 @@ def date_uniform(when: _dt.datetime) -> tuple[float, float, float, float]:
     """iDate as the site fills it: (year, month 0-11, day 1-31, seconds since midnight)."""
     seconds = when.hour * 3600 + when.minute * 60 + when.second + when.microsecond / 1e6
     return (float(when.year), float(when.month - 1), float(when.day), float(seconds))
+
+
+def mouse_uniform(values: Sequence[float]) -> tuple[float, float, float, float]:
+    """iMouse from ``(x, y)``, the button held at x, y after a click there on an earlier frame
+    (the site's signs make that ``(x, y, x, -y)``), or from the four raw values."""
+    v = [float(x) for x in values]
+    if len(v) == 2:
+        return (v[0], v[1], v[0], -v[1])
+    if len(v) == 4:
+        return (v[0], v[1], v[2], v[3])
+    raise ValueError(f"iMouse is (x, y) or (x, y, cx, cy), not {len(v)} values")
 
 
 @dataclass(frozen=True)
@@ -33,7 +46,7 @@ class FrameInputs:
     mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     #: the date at iTime = 0; iDate advances with iTime as the site's wall clock would.
     date: _dt.datetime = field(default=DEFAULT_DATE)
-    sample_rate: float = SAMPLE_RATE
+    sample_rate: float = float(SAMPLE_RATE)
     #: the site's 256x3 keyboard texture (rows: down, pressed this frame, toggled)
     keyboard: bytes = bytes(768)
 

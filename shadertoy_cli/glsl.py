@@ -84,13 +84,29 @@ def tokenize(code: str) -> list[Token]:
     return tokens
 
 
-def strip_comments(code: str) -> str:
-    """``code`` with comments replaced by spaces (newlines kept, so offsets and lines stay valid)."""
+_COMMENT_RE = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.DOTALL)
 
-    def blank(m: re.Match[str]) -> str:
-        return re.sub(r"[^\n]", " ", m.group())
 
-    return re.sub(r"//[^\n]*|/\*.*?(?:\*/|\Z)", blank, code, flags=re.DOTALL)
+def blank_text(text: str) -> str:
+    """``text`` as spaces, its newlines kept."""
+    if "\n" not in text:
+        return " " * len(text)
+    return "\n".join(" " * len(x) for x in text.split("\n"))
+
+
+def blank_comments(code: str) -> str:
+    """``code`` with every comment replaced by spaces: lines, columns and length are kept, so
+    an offset in the result is an offset in ``code``. An unclosed ``/*`` runs to the end."""
+    if "/" not in code:
+        return code
+    parts: list[str] = []
+    prev = 0
+    for m in _COMMENT_RE.finditer(code):
+        parts.append(code[prev:m.start()])
+        parts.append(blank_text(m.group()))
+        prev = m.end()
+    parts.append(code[prev:])
+    return "".join(parts)
 
 
 # --- types and their zero values -------------------------------------------------------------

@@ -24,23 +24,18 @@ cannot exist offline; ``still = "file.png"`` binds an image in their place).
 from __future__ import annotations
 
 import re
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
 from shadertoy_cli.errors import InputError
-from shadertoy_cli.passes import PASS_FILES, ChannelInput, InputKind, Sampler
+from shadertoy_cli.tomlfile import TomlFile, read_toml
+from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, PASS_FILES, ChannelInput, InputKind,
+                                  Sampler)
 
 MANIFEST_NAME = "shadertoy.toml"
 SECTION_TO_PASS = {Path(f).stem: name for name, (_, f) in PASS_FILES.items()}
 PASS_TO_SECTION = {v: k for k, v in SECTION_TO_PASS.items()}
-BUFFER_PASSES = ("Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A")
 OFFLINE_MEDIA = ("webcam", "mic", "music", "musicstream", "video", "soundcloud")
 _SOURCE_KEYS = ("pass", "texture", "cubemap", "volume", "keyboard", "media")
 _SAMPLER_KEYS = ("filter", "wrap", "vflip", "srgb")
@@ -63,7 +58,7 @@ class KeyEvent:
 
 
 @dataclass
-class Manifest:
+class ShaderManifest:
     channels: dict[str, tuple[ChannelInput | None, ...]] = field(default_factory=dict)
     mouse: list[MouseEvent] = field(default_factory=list)
     keys: list[KeyEvent] = field(default_factory=list)
@@ -115,7 +110,7 @@ class _Reader:
             if v not in BUFFER_PASSES:
                 raise self.fail(f"[{section}] {slot}: pass must be one of "
                                 f"{', '.join(BUFFER_PASSES)}, not {v!r}", needle)
-            kind = InputKind.CUBEMAP if v == "Cube A" else InputKind.BUFFER
+            kind = InputKind.CUBEMAP if v == CUBE_A else InputKind.BUFFER
             return ChannelInput(kind, v, sampler)
         if src == "keyboard":
             if v is not True:
@@ -159,18 +154,10 @@ class _Reader:
         return v
 
 
-def parse_manifest(text: str, path: Path, folder: Path) -> Manifest:
-    r = _Reader(path, text)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        m = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
-        msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(e))
-        if m:
-            raise InputError(f"{path}:{m.group(1)}:{m.group(2)}: error: {msg}") from None
-        raise InputError(f"{path}: error: {msg}") from None
-    man = Manifest()
-    for key, value in data.items():
+def _parse(toml: TomlFile, folder: Path) -> ShaderManifest:
+    r = _Reader(toml.path, toml.text)
+    man = ShaderManifest()
+    for key, value in toml.data.items():
         if key not in _TOP_KEYS:
             raise r.fail(f"unknown key {key!r} (known: {', '.join(sorted(_TOP_KEYS))})",
                          rf"^\s*\[?\s*{re.escape(key)}\s*[\]=]")
@@ -213,15 +200,12 @@ def _script(r: _Reader, value: Any) -> tuple[list[MouseEvent], list[KeyEvent]]:
     return sorted(mouse, key=lambda e: e.frame), sorted(keys, key=lambda e: e.frame)
 
 
-def load_manifest(folder: Path) -> Manifest | None:
+def load_shader_manifest(folder: Path) -> ShaderManifest | None:
+    """The folder's ``shadertoy.toml``, or None when it has none."""
     path = folder / MANIFEST_NAME
     if not path.is_file():
         return None
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: error: cannot read: {e}") from None
-    return parse_manifest(text, path, folder)
+    return _parse(read_toml(path), folder)
 
 
 # --- writing (for `shadertoy import`) -------------------------------------------------------
@@ -241,7 +225,7 @@ def _toml_value(v: Any) -> str:
 def channel_table(ch: ChannelInput, folder: Path) -> dict[str, Any]:
     """The manifest table for one channel (paths made relative to ``folder``)."""
     t: dict[str, Any]
-    if ch.kind is InputKind.BUFFER or (ch.kind is InputKind.CUBEMAP and ch.source == "Cube A"):
+    if ch.kind is InputKind.BUFFER or (ch.kind is InputKind.CUBEMAP and ch.source == CUBE_A):
         t = {"pass": ch.source}
     elif ch.kind is InputKind.KEYBOARD:
         t = {"keyboard": True}
@@ -257,7 +241,7 @@ def channel_table(ch: ChannelInput, folder: Path) -> dict[str, Any]:
     return t
 
 
-def dump_manifest(man: Manifest, folder: Path) -> str:
+def dump_manifest(man: ShaderManifest, folder: Path) -> str:
     lines = []
     for k, v in man.meta.items():
         lines.append(f"{k} = {_toml_value(v)}")

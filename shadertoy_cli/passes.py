@@ -25,6 +25,13 @@ ENTRY_POINTS: dict[PassKind, tuple[str, str]] = {
     ),
 }
 
+#: The site's buffer passes, by the names its tabs show.
+BUFFERS = ("Buffer A", "Buffer B", "Buffer C", "Buffer D")
+#: The cubemap pass (the site has one).
+CUBE_A = "Cube A"
+#: The passes whose output a channel can read: the buffers and Cube A.
+BUFFER_PASSES = (*BUFFERS, CUBE_A)
+
 #: Pass names as the site shows them, and the file names a shader folder uses for them.
 PASS_FILES: dict[str, tuple[PassKind, str]] = {
     "Common": (PassKind.COMMON, "common.glsl"),
@@ -37,7 +44,12 @@ PASS_FILES: dict[str, tuple[PassKind, str]] = {
     "Sound": (PassKind.SOUND, "sound.glsl"),
 }
 #: The site's render order each frame.
-RENDER_ORDER = ("Sound", "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A", "Image")
+RENDER_ORDER = ("Sound", *BUFFERS, CUBE_A, "Image")
+
+#: The width and height of each face of Cube A: the site renders it at 1024x1024.
+CUBE_SIZE = 1024
+#: The Sound pass draws blocks of SOUND_BLOCK x SOUND_BLOCK texels, one stereo sample each.
+SOUND_BLOCK = 512
 
 
 class InputKind(enum.Enum):

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from shadertoy_cli.chapters import ChapterMeta, find_chapter, read_chapter_meta
 from shadertoy_cli.errors import InputError, ShaderNotFound
-from shadertoy_cli.manifest import Manifest, load_manifest
+from shadertoy_cli.manifest import ShaderManifest, load_shader_manifest
 from shadertoy_cli.passes import PASS_FILES, RENDER_ORDER, Pass, PassKind
 
 #: A shader file larger than this is refused (the site's editor would choke long before).
@@ -28,7 +28,7 @@ class Shader:
     path: str = "<string>"
     title: str | None = None
     #: the folder's shadertoy.toml, when it has one (channel bindings are already in the passes)
-    manifest: Manifest | None = None
+    manifest: ShaderManifest | None = None
     #: the folder's chapter.toml, when it has one: default size, still time, GIF, golden frames
     chapter: ChapterMeta | None = None
 
@@ -84,7 +84,7 @@ def read_source(path: Path) -> str:
 def load_folder(folder: Path) -> Shader:
     """A shader folder: ``image.glsl`` and any of the other pass files beside it."""
     passes: dict[str, Pass] = {}
-    manifest = load_manifest(folder)
+    manifest = load_shader_manifest(folder)
     for name, (kind, filename) in PASS_FILES.items():
         f = folder / filename
         if f.is_file():

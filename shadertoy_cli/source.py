@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from shadertoy_cli import glsl
 from shadertoy_cli.errors import Diagnostic
-from shadertoy_cli.passes import ENTRY_POINTS, Pass, PassKind
+from shadertoy_cli.passes import ENTRY_POINTS, SOUND_BLOCK, Pass, PassKind
 from shadertoy_cli.uniforms import uniforms_for
 
 PREFIX = (
@@ -80,8 +80,9 @@ _SOUND_MAIN = (
     "out vec4 outColor;\n"
     "void main()\n"
     "{\n"
-    "float t = iTimeOffset + ((gl_FragCoord.x-0.5) + (gl_FragCoord.y-0.5)*512.0)/iSampleRate;\n"
-    "int   s = iSampleOffset + int(gl_FragCoord.y-0.2)*512 + int(gl_FragCoord.x-0.2);\n"
+    f"float t = iTimeOffset + ((gl_FragCoord.x-0.5) + (gl_FragCoord.y-0.5)*{SOUND_BLOCK}.0)"
+    "/iSampleRate;\n"
+    f"int   s = iSampleOffset + int(gl_FragCoord.y-0.2)*{SOUND_BLOCK} + int(gl_FragCoord.x-0.2);\n"
     "vec2 y = mainSound( s, t );\n"
     "vec2 v  = floor((0.5+0.5*y)*65536.0);\n"
     "vec2 vl = mod(v,256.0)/255.0;\n"
@@ -258,7 +259,7 @@ def check_entry_point(pass_: Pass) -> Diagnostic | None:
     if pass_.kind not in ENTRY_POINTS:
         return None
     name, signature = ENTRY_POINTS[pass_.kind]
-    code = glsl.strip_comments(pass_.code)
+    code = glsl.blank_comments(pass_.code)
     if _signature_re(pass_.kind).search(code):
         return None
     m = re.search(rf"\b{name}\s*\(", code)

@@ -24,6 +24,7 @@ from shadertoy_cli.errors import InputError
 
 # tomllib (3.11-3.13) and tomli end the message with the place; 3.14 also gives it as attributes
 _PLACE_RE = re.compile(r"\s*\(at line (\d+), column (\d+)\)$")
+_AT_END = " (at end of document)"
 _HEADER_RE = re.compile(r"^\s*\[\[?\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
 
 
@@ -73,6 +74,9 @@ def parse_toml(text: str, path: str | Path,
         if m:
             message = message[: m.start()]
             line, column = int(m.group(1)), int(m.group(2))
+        elif message.endswith(_AT_END):
+            message = message[: -len(_AT_END)]
+            line, column = text.count("\n") + 1, len(text) - text.rfind("\n")
         raise error(f"TOML syntax: {message.strip()}", path=str(path), line=line,
                     column=column) from None
 

@@ -68,9 +68,6 @@ _SOUND_ORDER = ("iChannelTime", "iTimeOffset", "iSampleOffset", "iDate", "iSampl
 _COMMON_ORDER = ("iDate", "iSampleRate")
 
 BY_NAME = {u.name: u for u in UNIFORMS}
-#: Names a user may not declare again (the site's own uniforms, all passes).
-SITE_UNIFORM_NAMES = frozenset(BY_NAME) | {f"iChannel{i}" for i in range(4)} | {
-    f"iCh{i}" for i in range(4)}
 
 
 def uniforms_for(kind: PassKind) -> tuple[Uniform, ...]:

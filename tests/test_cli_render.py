@@ -225,3 +225,19 @@ def test_info_reports_versions():
               "OpenImageIO"):
         assert k in keys
     assert "llvmpipe" in r.output or "GL renderer" in r.output
+
+
+MOUSE = ("void mainImage(out vec4 c, in vec2 f) {\n"  # pixel 0: iMouse.xyz; 1: |w|, w < 0
+         "  c = f.x < 1.0 ? vec4(iMouse.xyz / 255.0, 1.0)\n"
+         "              : vec4(abs(iMouse.w) / 255.0, iMouse.w < 0.0 ? 1.0 : 0.0, 0.0, 1.0); }\n")
+
+
+@pytest.mark.parametrize("mouse, imouse", [("10,20", (10, 20, 10, -20)),  # held: (x, y, x, -y)
+                                           ("10,20,30,40", (10, 20, 30, 40))])  # raw
+def test_mouse_is_held_at_x_y_or_given_raw(shader_file, tmp_path, mouse, imouse):
+    out = tmp_path / "m.png"
+    r = run("render", str(shader_file(MOUSE)), "-o", str(out), "--size", "2x1", "--mouse", mouse)
+    assert r.exit_code == 0, r.output
+    a = read_image(out)
+    assert tuple(a[0, 0, :3]) == imouse[:3]
+    assert tuple(a[0, 1, :2]) == (abs(imouse[3]), 255 if imouse[3] < 0 else 0)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from shadertoy_cli.glsl import strip_comments, tokenize, zero_init
+from shadertoy_cli.glsl import blank_comments, tokenize, zero_init
 
 
 def z(code: str) -> str:
@@ -51,7 +51,7 @@ def test_tokenizer_skips_comments_and_keeps_preprocessor_lines_whole():
     toks = tokenize("a /* b\n c */ d // e\n#define X \\\n  1\nf")
     assert [t.text for t in toks] == ["a", "d", "#define X \\\n  1", "f"]
     assert [t.line for t in toks] == [1, 2, 3, 5]
-    assert strip_comments("x /* y\n */ z").count("\n") == 1
+    assert blank_comments("x /* y\n */ z").count("\n") == 1
 
 
 def test_non_void_functions_get_angles_default_return():
@@ -67,3 +67,11 @@ def test_unnamed_parameters_of_definitions_get_names():
     assert out.startswith("void mainImage(out vec4 _st_unnamed0, in vec2 _st_unnamed1)\n"
                           "{ _st_unnamed0 = vec4(0.0);\n}")
     assert "void g(void) { }" in out and "vec3 h(vec3);" in out  # prototypes may stay unnamed
+
+
+def test_blank_comments_keeps_every_offset():
+    code = "a // b\nc /* d\ne */ f /* open"
+    out = blank_comments(code)
+    assert len(out) == len(code)
+    assert out.split("\n") == ["a     ", "c     ", "     f        "]
+    assert blank_comments("no comment here") == "no comment here"

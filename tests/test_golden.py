@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -168,6 +170,11 @@ def test_update_reports_added_changed_and_same(scene):
     assert meta["mouse"] == [100.0, 45.0, 100.0, -45.0]
     assert meta["iFrame"] == 30 and meta["iTime"] == 1.0
     assert meta["renderer"]["GL_RENDERER"].startswith("llvmpipe")
+    umask = os.umask(0)
+    os.umask(umask)
+    for name in ("sphere_t0.5.png", "sphere_t0.5.json", "sphere-mouse_f30.png",
+                 "sphere-mouse_f30.json"):  # written as any new file is, not 0600
+        assert stat.S_IMODE((scene / "golden" / name).stat().st_mode) == 0o666 & ~umask, name
 
 
 def test_update_keeps_a_reference_within_tolerance_unless_forced(scene):

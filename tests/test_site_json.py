@@ -14,7 +14,7 @@ import pytest
 from click.testing import CliRunner
 
 from shadertoy_cli.cli import cli
-from shadertoy_cli.manifest import load_manifest
+from shadertoy_cli.manifest import load_shader_manifest
 from shadertoy_cli.shader import load_folder
 from shadertoy_cli.site.json_io import parse_shader, select_shader
 
@@ -114,7 +114,7 @@ def test_import_player_export_with_asset_ids_cubemap_pass_and_volume(tmp_path):
     for k, face in enumerate(faces):
         src = MEDIA / (f"{CUBE}.png" if k == 0 else f"{CUBE}_{k}.png")
         assert files[f"media/{CUBE}/{face}"] == src.read_bytes()
-    man = load_manifest(dest)
+    man = load_shader_manifest(dest)
     img = man.channels["Image"]
     assert (img[0].kind.value, img[0].source) == ("cubemap", "Cube A")
     assert img[1].kind.value == "cubemap" and img[1].source == str(dest / "media" / CUBE)
@@ -341,7 +341,7 @@ def test_metadata_is_cleaned_for_toml_and_survives(tmp_path):
     s["Shader"]["info"]["description"] = "tab\there\x7f\nline\x00"
     r = run("import", write_json(tmp_path, s), str(tmp_path / "o"))
     assert r.exit_code == 0, r.output
-    man = load_manifest(tmp_path / "o")
+    man = load_shader_manifest(tmp_path / "o")
     assert man.meta["name"] == 'Quotes " and \\ backslash\n\u202e'
     assert man.meta["description"] == "tab\there\nline"
 

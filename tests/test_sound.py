@@ -10,7 +10,8 @@ import pytest
 from click.testing import CliRunner
 
 from shadertoy_cli.cli import cli
-from shadertoy_cli.media.wav import BLOCK_SAMPLES, SAMPLE_RATE, blocks_for, decode_block
+from shadertoy_cli.frame import SAMPLE_RATE
+from shadertoy_cli.media.wav import BLOCK_SAMPLES, blocks_for, decode_block
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "shaders" / "sound"
 

@@ -14,10 +14,10 @@ import re
 from functools import cached_property
 
 from shadertoy_cli.checks import preprocessor
+from shadertoy_cli.glsl import blank_comments, blank_text
 from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.passes import Pass
 
-_COMMENT_RE = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
 _PP_RE = re.compile(r"^[ \t]*#[^\n]*(?:(?<=\\)\n[^\n]*)*", re.M)
 _DEFINE_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+(\w+)", re.M)
 BRACE_RE = re.compile(r"[{}]")
@@ -48,26 +48,6 @@ def declaration_head(flat: str, offset: int) -> str:
     return head
 
 
-def blank_comments(code: str) -> str:
-    """``code`` with every comment replaced by spaces; lines, columns and length are kept."""
-    if "/" not in code:
-        return code
-    parts: list[str] = []
-    prev = 0
-    for m in _COMMENT_RE.finditer(code):
-        parts.append(code[prev:m.start()])
-        parts.append(_blank(m.group()))
-        prev = m.end()
-    parts.append(code[prev:])
-    return "".join(parts)
-
-
-def _blank(text: str) -> str:
-    if "\n" not in text:
-        return " " * len(text)
-    return "\n".join(" " * len(x) for x in text.split("\n"))
-
-
 def blank_spans(text: str, spans: list[tuple[int, int]]) -> str:
     """``text`` with the (sorted, disjoint) ``spans`` replaced by spaces, newlines kept."""
     if not spans:
@@ -76,7 +56,7 @@ def blank_spans(text: str, spans: list[tuple[int, int]]) -> str:
     prev = 0
     for a, b in spans:
         parts.append(text[prev:a])
-        parts.append(_blank(text[a:b]))
+        parts.append(blank_text(text[a:b]))
         prev = b
     parts.append(text[prev:])
     return "".join(parts)

@@ -8,6 +8,7 @@ from typing import Any, Callable
 import click
 
 from shadertoy_cli import errors
+from shadertoy_cli.frame import MAX_SIZE, mouse_uniform
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -41,8 +42,8 @@ class SizeType(click.ParamType):
             w, h = (int(x) for x in str(value).lower().split("x"))
         except ValueError:
             self.fail(f"{value!r} is not a size like 640x360", param, ctx)
-        if not (1 <= w <= 16384 and 1 <= h <= 16384):
-            self.fail(f"size {w}x{h} is out of range (1..16384 each side)", param, ctx)
+        if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
+            self.fail(f"size {w}x{h} is out of range (1..{MAX_SIZE} each side)", param, ctx)
         return w, h
 
 
@@ -53,16 +54,9 @@ class MouseType(click.ParamType):
         if isinstance(value, tuple):
             return value
         try:
-            parts = [float(x) for x in str(value).split(",")]
+            return mouse_uniform([float(x) for x in str(value).split(",")])
         except ValueError:
             self.fail(f"{value!r} is not X,Y or X,Y,CX,CY", param, ctx)
-        if len(parts) == 2:
-            # button held at X,Y after a click there on an earlier frame (the site's signs)
-            x, y = parts
-            return (x, y, x, -y)
-        if len(parts) == 4:
-            return tuple(parts)  # type: ignore[return-value]
-        self.fail(f"{value!r} is not X,Y or X,Y,CX,CY", param, ctx)
 
 
 class DateType(click.ParamType):

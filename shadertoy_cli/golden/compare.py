@@ -85,11 +85,6 @@ class Metrics:
     def fraction(self) -> float:
         return self.differing / self.pixels if self.pixels else 0.0
 
-    def as_dict(self) -> dict[str, float]:
-        return {"max_abs": self.max_abs, "rmse": round(self.rmse, 4),
-                "max_differing": self.fraction, "differing_pixels": self.differing,
-                "pixel_threshold": self.threshold, "flip_mean": round(self.flip_mean, 6)}
-
 
 @dataclass(frozen=True)
 class Failure:

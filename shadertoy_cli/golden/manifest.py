@@ -11,23 +11,18 @@ from __future__ import annotations
 
 import os
 import re
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
+from shadertoy_cli.chapters import CHAPTER_TOML, ChapterMeta, read_chapter_meta
 from shadertoy_cli.golden import compare
 from shadertoy_cli.errors import InputError, ShaderNotFound, UsageError
-from shadertoy_cli.frame import DEFAULT_FPS, FrameInputs, single_frame
+from shadertoy_cli.frame import DEFAULT_FPS, MAX_SIZE, FrameInputs, mouse_uniform, single_frame
 from shadertoy_cli.shader import locate
+from shadertoy_cli.tomlfile import TomlFile, read_toml
 
 MANIFEST_NAME = "golden.toml"
-CHAPTER_TOML = "chapter.toml"
 REFERENCE_DIR = "golden"
 DEFAULT_SIZE = (320, 180)
 
@@ -86,7 +81,7 @@ class Case:
 
 
 @dataclass(frozen=True)
-class Manifest:
+class GoldenManifest:
     path: Path
     cases: tuple[Case, ...]
 
@@ -94,58 +89,25 @@ class Manifest:
 # --- reading manifests ---------------------------------------------------------------------------
 
 
-def _line_of(text: str, header: str | None, nth: int, key: str | None) -> int | None:
-    """The line of ``key`` in the ``nth`` table called ``header`` (None: the top level)."""
-    lines = text.splitlines()
-    header_re = re.compile(r"^\s*\[\[?\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
-    current, count, start = None, -1, 0
-    for i, line in enumerate(lines):
-        m = header_re.match(line)
-        if m:
-            current = m.group(1).strip()
-            if current == header:
-                count += 1
-                if count == nth:
-                    start = i
-                    if key is None:
-                        return i + 1
-            continue
-        in_table = (header is None and current is None) or (current == header and count == nth)
-        if in_table and key is not None and re.match(
-                rf"^\s*[\"']?{re.escape(key)}[\"']?\s*=", line):
-            return i + 1
-    return start + 1 if header is not None and count >= nth else None
-
-
 class _Where:
     """Where in a manifest file a table is, for ``path:line: error:`` messages."""
 
-    def __init__(self, path: Path, text: str, header: str | None, nth: int, label: str):
-        self.path, self.text, self.header, self.nth, self.label = path, text, header, nth, label
+    def __init__(self, toml: TomlFile, header: str | None, nth: int, label: str):
+        self.toml, self.header, self.nth, self.label = toml, header, nth, label
 
     def error(self, key: str | None, message: str) -> ManifestError:
-        line = _line_of(self.text, self.header, self.nth, key)
-        place = f"{self.path}:{line}" if line else str(self.path)
-        return ManifestError(f"{place}: error: {message}")
+        return ManifestError(message, path=str(self.toml.path),
+                             line=self.toml.line_of(self.header, key, self.nth))
 
 
-def _read_toml(path: Path) -> tuple[dict[str, Any], str]:
+def _chapter_meta(folder: Path) -> ChapterMeta | None:
+    """The folder's chapter.toml; its errors are the manifest's (exit 2)."""
     try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise ManifestError(f"{path}: error: not a text file (invalid UTF-8)") from None
-    except OSError as e:
-        raise ManifestError(f"{path}: error: cannot read: {e.strerror or e}") from None
-    try:
-        return tomllib.loads(text), text
-    except tomllib.TOMLDecodeError as e:
-        msg = str(e)
-        m = re.search(r"\(at line (\d+), column (\d+)\)$", msg)
-        if m:
-            msg = msg[: m.start()].strip()
-            raise ManifestError(f"{path}:{m.group(1)}:{m.group(2)}: error: TOML syntax: {msg}"
-                                ) from None
-        raise ManifestError(f"{path}: error: TOML syntax: {msg}") from None
+        return read_chapter_meta(folder)
+    except ManifestError:
+        raise
+    except InputError as e:
+        raise ManifestError(e.message, path=e.path, line=e.line, column=e.column) from None
 
 
 def _number(v: Any) -> bool:
@@ -165,9 +127,9 @@ def _frame_settings(table: dict[str, Any], where: _Where) -> dict[str, Any]:
     if "size" in table:
         v = table["size"]
         if not (isinstance(v, list) and len(v) == 2 and all(
-                isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= 16384 for x in v)):
+                isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= MAX_SIZE for x in v)):
             raise where.error("size", f"{where.label}: size must be [width, height] in pixels "
-                                      f"(1..16384), got {v!r}")
+                                      f"(1..{MAX_SIZE}), got {v!r}")
         out["size"] = (v[0], v[1])
     if "fps" in table:
         v = table["fps"]
@@ -192,8 +154,7 @@ def _frame_settings(table: dict[str, Any], where: _Where) -> dict[str, Any]:
         if not (isinstance(v, list) and len(v) in (2, 4) and all(_number(x) for x in v)):
             raise where.error("mouse", f"{where.label}: mouse must be [x, y] (button held "
                                        f"there) or [x, y, cx, cy], got {v!r}")
-        m = [float(x) for x in v]
-        out["mouse"] = (m[0], m[1], m[0], -m[1]) if len(m) == 2 else tuple(m)
+        out["mouse"] = mouse_uniform(v)
     tol: dict[str, Any] = {}
     for key in compare.TOLERANCE_KEYS:
         if key not in table:
@@ -244,18 +205,19 @@ def _merge(defaults: dict[str, Any], own: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def load_manifest(path: str | os.PathLike[str]) -> Manifest:
+def load_golden_manifest(path: str | os.PathLike[str]) -> GoldenManifest:
     """A ``golden.toml``: ``references``, ``[defaults]`` and ``[[case]]`` tables."""
     path = Path(path)
-    data, text = _read_toml(path)
-    top = _Where(path, text, None, 0, "the manifest")
+    toml = read_toml(path, error=ManifestError)
+    data = toml.data
+    top = _Where(toml, None, 0, "the manifest")
     _check_keys(data, TOP_KEYS, top)
     refs = data.get("references", REFERENCE_DIR)
     if not isinstance(refs, str) or not refs:
         raise top.error("references", f"references must be a folder name, got {refs!r}")
     references = path.parent / refs
     defaults_table = data.get("defaults", {})
-    dwhere = _Where(path, text, "defaults", 0, "[defaults]")
+    dwhere = _Where(toml, "defaults", 0, "[defaults]")
     if not isinstance(defaults_table, dict):
         raise top.error("defaults", "defaults must be a table ([defaults])")
     _check_keys(defaults_table, [*FRAME_KEYS, *compare.TOLERANCE_KEYS], dwhere)
@@ -270,7 +232,7 @@ def load_manifest(path: str | os.PathLike[str]) -> Manifest:
     for i, table in enumerate(cases_data):
         label = f"[[case]] {i + 1}" + (f" ({table['name']!r})" if isinstance(
             table.get("name"), str) else "")
-        where = _Where(path, text, "case", i, label)
+        where = _Where(toml, "case", i, label)
         _check_keys(table, CASE_KEYS, where)
         for key in ("name", "shader"):
             if key not in table:
@@ -292,18 +254,20 @@ def load_manifest(path: str | os.PathLike[str]) -> Manifest:
         settings = _merge(defaults, _frame_settings(table, where))
         hint = f"shadertoy golden update {path} --only {name}"
         cases.append(_build_case(name, shader, settings, references, suite, hint, where))
-    return Manifest(path, tuple(cases))
+    return GoldenManifest(path, tuple(cases))
 
 
-def load_chapter(folder: str | os.PathLike[str]) -> Manifest:
+def load_chapter(folder: str | os.PathLike[str]) -> GoldenManifest:
     """A chapter folder's ``chapter.toml`` ``[golden]`` table as a one-case manifest."""
     folder = Path(folder)
-    path = folder / CHAPTER_TOML
-    data, text = _read_toml(path)
-    table = data.get("golden")
-    where = _Where(path, text, "golden", 0, "[golden]")
-    if not isinstance(table, dict):
-        raise ManifestError(f"{path}: error: no [golden] table (add one with times = [...])")
+    meta = _chapter_meta(folder)
+    if meta is None:
+        raise ManifestError("cannot read: no such file", path=str(folder / CHAPTER_TOML))
+    path = meta.path
+    table = meta.golden
+    where = _Where(meta.toml, "golden", 0, "[golden]")
+    if table is None:
+        raise ManifestError("no [golden] table (add one with times = [...])", path=str(path))
     _check_keys(table, [*FRAME_KEYS, *compare.TOLERANCE_KEYS], where)
     if not (folder / "image.glsl").is_file():
         raise where.error(None, f"[golden]: the chapter has no image.glsl in {folder}")
@@ -311,38 +275,40 @@ def load_chapter(folder: str | os.PathLike[str]) -> Manifest:
     hint = f"shadertoy golden update {folder}"
     case = _build_case(name, str(folder), _frame_settings(table, where), folder / REFERENCE_DIR,
                        name, hint, where)
-    return Manifest(path, (case,))
+    return GoldenManifest(path, (case,))
 
 
-def _has_golden(chapter_toml: Path) -> bool:
+def _has_golden(folder: Path) -> bool:
     try:
-        return isinstance(_read_toml(chapter_toml)[0].get("golden"), dict)
+        meta = _chapter_meta(folder)
     except ManifestError:
         return True  # report its error when loading it
+    return meta is not None and meta.golden is not None
 
 
-def collect(targets: Iterable[str]) -> list[Manifest]:
+def collect(targets: Iterable[str]) -> list[GoldenManifest]:
     """The manifests named by ``targets``: manifest files, folders holding one (or holding
     chapter folders, each a manifest), or chapter names ("04", "lighting")."""
-    out: list[Manifest] = []
+    out: list[GoldenManifest] = []
     for target in targets:
         try:
             p = locate(target)
         except ShaderNotFound:
             raise UsageError(f"{target}: no such manifest, folder or chapter") from None
         if p.is_file():
-            out.append(load_chapter(p.parent) if p.name == CHAPTER_TOML else load_manifest(p))
+            out.append(load_chapter(p.parent) if p.name == CHAPTER_TOML
+                       else load_golden_manifest(p))
         elif p.is_dir():
             if (p / MANIFEST_NAME).is_file():
-                out.append(load_manifest(p / MANIFEST_NAME))
+                out.append(load_golden_manifest(p / MANIFEST_NAME))
             elif (p / CHAPTER_TOML).is_file():
                 out.append(load_chapter(p))
             else:
                 found = []
                 for sub in sorted(d for d in p.iterdir() if d.is_dir()):
                     if (sub / MANIFEST_NAME).is_file():
-                        found.append(load_manifest(sub / MANIFEST_NAME))
-                    elif (sub / CHAPTER_TOML).is_file() and _has_golden(sub / CHAPTER_TOML):
+                        found.append(load_golden_manifest(sub / MANIFEST_NAME))
+                    elif (sub / CHAPTER_TOML).is_file() and _has_golden(sub):
                         found.append(load_chapter(sub))
                 if not found:
                     raise UsageError(f"{target}: no {MANIFEST_NAME}, and no chapter folders "
@@ -353,7 +319,7 @@ def collect(targets: Iterable[str]) -> list[Manifest]:
     return out
 
 
-def select(manifests: Sequence[Manifest], only: Sequence[str] = ()) -> list[Case]:
+def select(manifests: Sequence[GoldenManifest], only: Sequence[str] = ()) -> list[Case]:
     """Every case of ``manifests``, or those named in ``only`` (each must name one)."""
     cases = [c for m in manifests for c in m.cases]
     if not only:

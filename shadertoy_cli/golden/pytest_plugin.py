@@ -21,8 +21,9 @@ from shadertoy_cli.golden import compare
 
 from shadertoy_cli.golden import manifest as golden_manifest
 from shadertoy_cli.golden import check as core
-from shadertoy_cli.frame import DEFAULT_FPS
+from shadertoy_cli.frame import DEFAULT_FPS, mouse_uniform
 from shadertoy_cli.errors import ShadertoyError
+from shadertoy_cli.shader import locate
 
 
 def pytest_addoption(parser: Any) -> None:
@@ -67,26 +68,23 @@ class GoldenFixture:
             self._calls += 1
             if self._calls > 1:
                 name += f"-{self._calls}"
-        p = Path(shader)
-        spec = str(p if p.is_absolute() or not (self._base / p).exists() else self._base / p)
+        spec = str(locate(shader, base=self._base))
         refs = Path(references) if references is not None else Path(golden_manifest.REFERENCE_DIR)
-        m = [float(v) for v in mouse] if mouse is not None else [0.0, 0.0, 0.0, 0.0]
-        if len(m) == 2:
-            m = [m[0], m[1], m[0], -m[1]]
+        m = mouse_uniform(mouse) if mouse is not None else (0.0, 0.0, 0.0, 0.0)
         tol = compare.Tolerance().updated(
             {k: (None if v is False else v) for k, v in tolerance.items()})
         return core.Case(name=name, shader=spec, size=(int(size[0]), int(size[1])),
                            frames=tuple(specs),
                            references=refs if refs.is_absolute() else self._base / refs,
-                           mouse=tuple(m), tolerance=tol,  # type: ignore[arg-type]
+                           mouse=m, tolerance=tol,
                            suite=name, update_hint="pytest --update-goldens")
 
     def check(self, shader: str | Path, **kwargs: Any) -> None:
         """Render ``shader`` (a path beside the test file, or a chapter) and compare each frame
         with its reference. Keywords: ``name``, ``time``/``times``, ``frame``/``frames``,
         ``fps``, ``size``, ``mouse``, ``references`` and the tolerance keys of a manifest."""
-        case = self.case(shader, **kwargs)
         try:
+            case = self.case(shader, **kwargs)
             if self._update:
                 core.update([case])
                 return

@@ -8,7 +8,6 @@ reference is never half-written.
 from __future__ import annotations
 
 import json
-import os
 import re
 from pathlib import Path
 from typing import Any
@@ -81,16 +80,4 @@ def write_reference(case: Case, frame: FrameSpec, arr: np.ndarray, gl: dict[str,
         text = re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + re.sub(r",\s+", ", ",
                       m.group(1)) + "]", text)  # short lists on one line
         Path(tmp).write_text(text + "\n", encoding="utf-8")
-    _share(ref, sidecar_path(ref))
     return ref
-
-
-def _share(*paths: Path) -> None:
-    """Give files the permissions a new file normally gets (the temp files were 0600)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    for p in paths:
-        try:
-            os.chmod(p, 0o666 & ~mask)
-        except OSError:
-            pass

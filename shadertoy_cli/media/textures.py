@@ -13,7 +13,7 @@ import numpy as np
 
 from shadertoy_cli.errors import InputError
 from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.manifest import KeyEvent, Manifest, MouseEvent
+from shadertoy_cli.manifest import KeyEvent, MouseEvent, ShaderManifest
 from shadertoy_cli.media.output import read_image
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bmp", ".tga",
@@ -155,7 +155,7 @@ def keyboard_at(events: list[KeyEvent], frame: int) -> KeyboardState:
     return KeyboardState(bytes(down), bytes(pressed), bytes(toggled))
 
 
-def apply_script(manifest: Manifest | None, frames: list[FrameInputs]) -> list[FrameInputs]:
+def apply_script(manifest: ShaderManifest | None, frames: list[FrameInputs]) -> list[FrameInputs]:
     """Frames with the manifest's scripted input: key events always, the mouse path on frames
     whose mouse was not given explicitly (all zero)."""
     from dataclasses import replace

@@ -12,10 +12,12 @@ from typing import Iterable
 
 import numpy as np
 
+from shadertoy_cli.frame import SAMPLE_RATE
 from shadertoy_cli.media.output import atomic_path
+from shadertoy_cli.passes import SOUND_BLOCK
 
-SAMPLE_RATE = 44100
-BLOCK_SAMPLES = 512 * 512
+#: samples in one block the Sound pass draws (one per texel)
+BLOCK_SAMPLES = SOUND_BLOCK * SOUND_BLOCK
 #: the length of the site's WAV export, in seconds
 DEFAULT_DURATION = 60.0
 

@@ -26,7 +26,8 @@ import numpy as np
 from shadertoy_cli import errors
 
 from shadertoy_cli.checks import rules as checks
-from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.frame import MAX_SIZE, FrameInputs
+from shadertoy_cli.passes import CUBE_SIZE
 from shadertoy_cli.shader import Shader
 
 #: Default limit for the GL work of one frame (and for compiling), in seconds.
@@ -34,7 +35,6 @@ DEFAULT_TIMEOUT = 60.0
 #: Default limit for making the context and compiling every pass, in seconds: apart from the
 #: frames', since a cold compile of a big shader can take longer than one of its frames.
 DEFAULT_COMPILE_TIMEOUT = 60.0
-MAX_SIZE = 16384
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ class RenderRequest:
     zero_init: bool = True
     draw_only: bool = False
     stand_in: str | None = None
-    cube_size: int = 1024
+    cube_size: int = CUBE_SIZE
 
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
@@ -312,7 +312,7 @@ def iter_frames(
     draw_only: bool = False,
     emit: Sequence[bool] | None = None,
     stand_in: str | None = None,
-    cube_size: int = 1024,
+    cube_size: int = CUBE_SIZE,
 ) -> Iterator[np.ndarray]:
     """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top,
     one per frame asked for, in the order asked.

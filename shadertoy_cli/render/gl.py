@@ -22,16 +22,14 @@ import numpy as np
 from shadertoy_cli.media import textures as inputs_mod
 from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputError
 from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind
+from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, CUBE_SIZE, SOUND_BLOCK, ChannelInput,
+                                  InputKind, Pass, PassKind)
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import VERTEX_SHADER, Assembled, assemble, check_entry_point
 from shadertoy_cli.uniforms import BY_NAME, PassContext, values_for
 
 #: Debian packages that provide EGL + Mesa's llvmpipe.
 GL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1"
-#: Size of a Cube A face (the site renders 1024x1024).
-CUBE_SIZE = 1024
-SOUND_BLOCK = 512
 GL_SRGB8_ALPHA8 = 0x8C43
 
 # Mesa: "0:12(5): error: ..."; also NVIDIA "0(12) : error C0000: ..."
@@ -263,8 +261,7 @@ class Renderer(GLOwner):
             for i, ch in enumerate(pg.pass_.channels):
                 if ch is None:
                     continue
-                if ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP) and ch.source in (
-                        "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A"):
+                if ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP) and ch.source in BUFFER_PASSES:
                     if ch.source not in self.targets:
                         raise InputError(f"{pg.pass_.path}: error: iChannel{i} reads "
                                          f"{ch.source}, but the shader has no such pass")
@@ -368,7 +365,7 @@ class Renderer(GLOwner):
                 target = self.targets[ch.source]
                 tex = target.texture
                 n = self.cube_size
-                res[i] = (float(n), float(n), 1.0) if ch.source == "Cube A" else (
+                res[i] = (float(n), float(n), 1.0) if ch.source == CUBE_A else (
                     float(self.width), float(self.height), 1.0)
             elif ch.kind is InputKind.KEYBOARD:
                 self.keyboard.write(inputs.keyboard)

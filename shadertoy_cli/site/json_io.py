@@ -22,20 +22,18 @@ from pathlib import Path
 from typing import Any
 
 from shadertoy_cli.errors import InputError, OutputError
-from shadertoy_cli.manifest import MANIFEST_NAME, OFFLINE_MEDIA, Manifest, dump_manifest
-from shadertoy_cli.passes import PASS_FILES, ChannelInput, InputKind, PassKind, Sampler
+from shadertoy_cli.manifest import MANIFEST_NAME, OFFLINE_MEDIA, ShaderManifest, dump_manifest
+from shadertoy_cli.passes import (BUFFERS, CUBE_A, PASS_FILES, ChannelInput, InputKind, PassKind,
+                                  Sampler)
 from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, load_folder
 
 MAX_JSON_BYTES = 16 << 20
 MAX_PASSES = 8
 MAX_INPUTS = 4
 
-BUFFERS = ("Buffer A", "Buffer B", "Buffer C", "Buffer D")
 #: the player's asset ids for the buffers and Cube A (exports carry these or the numbers)
-BUFFER_ASSET_IDS = {"4dXGR8": "Buffer A", "XsXGR8": "Buffer B", "4sXGR8": "Buffer C",
-                    "XdfGR8": "Buffer D"}
+BUFFER_ASSET_IDS = dict(zip(("4dXGR8", "XsXGR8", "4sXGR8", "XdfGR8"), BUFFERS))
 CUBE_ASSET_ID = "4dX3Rr"
-IMAGE_ASSET_ID = "4dfGRr"
 BUFFER_NUMERIC_IDS = {257 + i: b for i, b in enumerate(BUFFERS)}
 IMAGE_OUTPUT_ID = 37
 KEYBOARD_ID = 33
@@ -51,8 +49,7 @@ _PASS_TYPES = {"image": PassKind.IMAGE, "buffer": PassKind.BUFFER, "common": Pas
 _CTYPES = ("texture", "cubemap", "volume", "buffer", "keyboard") + OFFLINE_MEDIA
 #: renderpass order of an export: the site lists Image first (it is pass 0 of every shader),
 #: then the tabs in the order they were added; we use the order of the site's tab menu.
-EXPORT_ORDER = ("Image", "Common", "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A",
-                "Sound")
+EXPORT_ORDER = ("Image", "Common", *BUFFERS, CUBE_A, "Sound")
 _CONTROL_RE = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
 
 
@@ -316,7 +313,7 @@ def _pass_name(c: _Checker, rp: dict, where: str) -> str:
         raise c.fail(f"{where}.type", f"unknown pass type {ptype[:40]!r} (known: "
                      f"{', '.join(_PASS_TYPES)})")
     raw_name = c.get(rp, "name", where, str, required=False, default="")
-    fixed = {"image": "Image", "common": "Common", "sound": "Sound", "cubemap": "Cube A"}
+    fixed = {"image": "Image", "common": "Common", "sound": "Sound", "cubemap": CUBE_A}
     if ptype in fixed:
         return fixed[ptype]
     # a buffer: its output id says which one it is; else its name ("Buffer A", "Buf A")
@@ -335,7 +332,7 @@ def _pass_name(c: _Checker, rp: dict, where: str) -> str:
     if not m:
         raise c.fail(f"{where}.name", f"{raw_name[:40]!r} is not a buffer name (Buffer A-D) "
                      "and the pass has no output id")
-    return f"Buffer {m.group(1).upper()}"
+    return BUFFERS["abcd".index(m.group(1).lower())]
 
 
 def _buffer_of_id(oid: Any) -> str | None:
@@ -424,7 +421,7 @@ def _input(c: _Checker, inp: dict, iw: str, media: dict[str, MediaRef],
                          f"media = \"{ctype}\"")
         return ChannelInput(InputKind.UNAVAILABLE, ctype, sampler)
     if ctype == "cubemap" and (iid == CUBE_ASSET_ID or src == CUBE_SRC):
-        return ChannelInput(InputKind.CUBEMAP, "Cube A", sampler)
+        return ChannelInput(InputKind.CUBEMAP, CUBE_A, sampler)
     name = _media_name(c, src, src_path)
     if ctype == "cubemap":
         stem, ext = os.path.splitext(name)
@@ -501,7 +498,7 @@ def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
             target = tmp / rel
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(src, target)
-        man = Manifest(channels=dict(site.channels), meta=dict(site.meta))
+        man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta))
         (tmp / MANIFEST_NAME).write_text(dump_manifest(man, tmp), encoding="utf-8")
         load_folder(tmp)  # what we wrote must load (guards the manifest writer too)
         if dest.is_dir() and any(dest.iterdir()):
@@ -550,7 +547,7 @@ def _input_json(ch: ChannelInput, channel: int) -> dict[str, Any]:
         i = BUFFERS.index(ch.source)
         iid: Any = 257 + i
         src, ctype = f"/media/previz/buffer0{i}.png", "buffer"
-    elif ch.kind is InputKind.CUBEMAP and ch.source == "Cube A":
+    elif ch.kind is InputKind.CUBEMAP and ch.source == CUBE_A:
         iid, src, ctype = CUBE_ASSET_ID, CUBE_SRC, "cubemap"
     elif ch.kind is InputKind.KEYBOARD:
         iid, src, ctype = KEYBOARD_ID, KEYBOARD_SRC, "keyboard"
@@ -574,7 +571,7 @@ def _outputs_json(name: str) -> list[dict[str, Any]]:
         return [{"id": IMAGE_OUTPUT_ID, "channel": 0}]
     if name in BUFFERS:
         return [{"id": 257 + BUFFERS.index(name), "channel": 0}]
-    if name == "Cube A":
+    if name == CUBE_A:
         return [{"id": CUBE_ASSET_ID, "channel": 0}]
     return []
 
