@@ -374,3 +374,44 @@ def test_chapter_golden_unknown_key(chapters):
         2, "book/01-one/chapter.toml:5: error: unknown key 'sizes' in [golden] (known keys: "
            "size, times, frames, fps, mouse, max_abs, rmse, pixel_threshold, max_differing, "
            "flip_mean)\n")
+
+
+def test_a_folder_is_searched_as_pytest_searches_for_tests(scene):
+    """Every golden.toml and every chapter.toml with [golden] under the folder, at any depth,
+    also below a folder that holds a golden.toml; hidden and tool folders are not entered."""
+    tree = Path("tree")
+    shutil.copytree(scene, tree)  # a golden.toml at the top of the tree
+    chapter = tree / "book" / "part-1" / "01-dark"
+    chapter.mkdir(parents=True)
+    shutil.copy(scene / "sphere.glsl", chapter / "image.glsl")
+    (chapter / "chapter.toml").write_text('title = "Dark"\n[golden]\ntimes = [0.5]\n'
+                                          'size = [80, 45]\n')
+    for skipped in (".git", "out", "node_modules/pkg", "golden-results", ".venv/lib"):
+        (tree / skipped).mkdir(parents=True)
+        (tree / skipped / "golden.toml").write_text("not toml [")  # an error, were it read
+    assert run("golden", "update", str(chapter)).exit_code == 0
+    r = run("golden", "check", "tree", "-v")
+    assert r.exit_code == 0, r.output
+    assert r.stdout.splitlines()[-1] == "ok       01-dark t=0.5"
+    assert r.stderr == "4 frames pass\n"
+
+    # the chapter's picture gets darker than its reference: the tree's check fails on it
+    edit(chapter / "image.glsl", "fragColor = vec4(pow(col, vec3(1.0 / 2.2)), 1.0);",
+         "fragColor = vec4(0.9 * pow(col, vec3(1.0 / 2.2)), 1.0);")
+    r = run("golden", "check", "tree")
+    assert r.exit_code == 1
+    [line] = r.stdout.splitlines()
+    assert line.startswith("tree/book/part-1/01-dark/golden/01-dark_t0.5.png: error: 01-dark "
+                           "t=0.5: rmse ")
+    assert r.stderr.startswith("1 of 4 frames failed; ")
+
+    # update finds the same manifests
+    r = run("golden", "update", "tree")
+    assert r.stdout.startswith("changed  tree/book/part-1/01-dark/golden/01-dark_t0.5.png: ")
+    assert r.stderr == "0 added, 1 changed, 0 kept, 3 unchanged\n"
+    assert run("golden", "check", "tree").stderr == "4 frames pass\n"
+
+
+def test_a_manifest_named_twice_is_checked_once(scene):
+    r = run("golden", "check", "sphere", "sphere/golden.toml", ".")
+    assert (r.exit_code, r.stderr) == (0, "3 frames pass\n")

@@ -22,9 +22,10 @@ _timeout = click.option("--timeout", type=click.FloatRange(min=0, min_open=True)
 def golden_group() -> None:
     """Golden-frame checks: render cases and compare them with reference PNGs.
 
-    A target is a golden.toml, a folder holding one, a chapter folder (its chapter.toml
-    [golden] table), a folder of chapter folders (e.g. chapters), or a chapter name. With
-    no target: the current folder."""
+    A target is a golden.toml, a chapter.toml (its [golden] table), a chapter name, or a
+    folder: every golden.toml and every chapter.toml with a [golden] table under it, at any
+    depth, as pytest finds tests (hidden folders, out, build, dist, node_modules, venv and
+    golden-results are not searched). With no target: the current folder."""
 
 @golden_group.command("check", context_settings=CONTEXT_SETTINGS)
 @_targets

@@ -21,13 +21,11 @@ from shadertoy_cli.golden import compare
 
 from shadertoy_cli.media import output
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError
-from shadertoy_cli.golden.manifest import Case, FrameSpec
+from shadertoy_cli.golden.manifest import DEFAULT_RESULTS, Case, FrameSpec
 from shadertoy_cli.golden.references import (read_reference, read_sidecar, renderer_name,
                                              write_reference)
 from shadertoy_cli.golden.report import (CheckReport, FrameResult, ensure_dir, markdown_report,
                                          write_report)
-
-DEFAULT_RESULTS = "golden-results"
 
 
 # --- rendering -------------------------------------------------------------------------------

@@ -23,6 +23,12 @@ from shadertoy_cli.shader import locate
 from shadertoy_cli.tomlfile import TomlFile, read_toml
 
 MANIFEST_NAME = "golden.toml"
+#: Where ``check`` writes the pictures of failures, by default.
+DEFAULT_RESULTS = "golden-results"
+#: Folders a search for manifests never enters (besides hidden ones and ``*.egg-info``):
+#: environments, dependencies, build and tool output, and the check's own results.
+SKIP_DIRS = frozenset({"node_modules", "__pycache__", "venv", "build", "dist", "out",
+                       "site-packages", DEFAULT_RESULTS})
 REFERENCE_DIR = "golden"
 DEFAULT_SIZE = (320, 180)
 
@@ -286,36 +292,51 @@ def _has_golden(folder: Path) -> bool:
     return meta is not None and meta.golden is not None
 
 
+def discover(root: Path) -> list[Path]:
+    """Every ``golden.toml`` and every ``chapter.toml`` with a ``[golden]`` table under
+    ``root``, in the order pytest would collect them (depth first, by name); hidden folders and
+    :data:`SKIP_DIRS` (environments, build and tool output) are not searched."""
+    found: list[Path] = []
+    for folder, dirs, files in os.walk(root):
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".") and d not in SKIP_DIRS
+                         and not d.endswith(".egg-info"))
+        here = Path(folder)
+        if MANIFEST_NAME in files:
+            found.append(here / MANIFEST_NAME)
+        if CHAPTER_TOML in files and _has_golden(here):
+            found.append(here / CHAPTER_TOML)
+    return found
+
+
+def _load(path: Path) -> GoldenManifest:
+    return load_chapter(path.parent) if path.name == CHAPTER_TOML else load_golden_manifest(path)
+
+
 def collect(targets: Iterable[str]) -> list[GoldenManifest]:
-    """The manifests named by ``targets``: manifest files, folders holding one (or holding
-    chapter folders, each a manifest), or chapter names ("04", "lighting")."""
-    out: list[GoldenManifest] = []
+    """The manifests named by ``targets``, each once: a manifest file (``golden.toml`` or a
+    ``chapter.toml``), a folder (every manifest under it, as :func:`discover` finds them), or a
+    chapter name ("04", "lighting")."""
+    paths: list[Path] = []
     for target in targets:
         try:
             p = locate(target)
         except ShaderNotFound:
             raise UsageError(f"{target}: no such manifest, folder or chapter") from None
-        if p.is_file():
-            out.append(load_chapter(p.parent) if p.name == CHAPTER_TOML
-                       else load_golden_manifest(p))
-        elif p.is_dir():
-            if (p / MANIFEST_NAME).is_file():
-                out.append(load_golden_manifest(p / MANIFEST_NAME))
-            elif (p / CHAPTER_TOML).is_file():
-                out.append(load_chapter(p))
-            else:
-                found = []
-                for sub in sorted(d for d in p.iterdir() if d.is_dir()):
-                    if (sub / MANIFEST_NAME).is_file():
-                        found.append(load_golden_manifest(sub / MANIFEST_NAME))
-                    elif (sub / CHAPTER_TOML).is_file() and _has_golden(sub):
-                        found.append(load_chapter(sub))
-                if not found:
-                    raise UsageError(f"{target}: no {MANIFEST_NAME}, and no chapter folders "
-                                     "with a [golden] table in it")
-                out.extend(found)
+        if p.is_dir():
+            found = discover(p)
+            if not found:
+                raise UsageError(f"{target}: no {MANIFEST_NAME}, and no chapter folders "
+                                 "with a [golden] table in it")
+            paths.extend(found)
         else:
-            raise UsageError(f"{target}: no such manifest, folder or chapter")
+            paths.append(p)
+    out: list[GoldenManifest] = []
+    seen: set[str] = set()
+    for path in paths:
+        key = os.path.realpath(path)
+        if key not in seen:
+            seen.add(key)
+            out.append(_load(path))
     return out
 
 
