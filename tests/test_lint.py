@@ -4,6 +4,7 @@ input. Everything runs glslangValidator for real (Debian glslang-tools)."""
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import textwrap
 from pathlib import Path
@@ -408,3 +409,50 @@ def test_batches_and_link_units_give_per_source_results():
     assert res[0] == [] and res[3] == []
     assert [(m.line, m.token) for m in res[1]] == [(4, "=")]
     assert [m.text for m in res[2]] == ["No function definition (body) found: f("]
+
+
+# --- folders that cannot be read, and the rule a non-compiler error is reported under ----------
+
+def _unreadable(monkeypatch, folder: Path) -> None:
+    """``folder`` answers as a directory without read permission does (EACCES from
+    os.scandir; chmod cannot show it here, since the tests may run as root)."""
+    real = os.scandir
+
+    def scandir(path="."):
+        if isinstance(path, (str, os.PathLike)) and os.path.realpath(path) == os.path.realpath(
+                folder):
+            raise PermissionError(13, "Permission denied", str(path))
+        return real(path)
+
+    monkeypatch.setattr(lint.os, "scandir", scandir)
+
+
+def test_an_unreadable_subfolder_is_a_diagnostic_and_the_walk_goes_on(tmp_path, monkeypatch):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "s.glsl").write_text("void mainImage(out vec4 c, in vec2 f) { c = x; }\n")
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "t.glsl").write_text("void mainImage(out vec4 c, in vec2 f) { c = y; }\n")
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "u.glsl").write_text("void mainImage(out vec4 c, in vec2 f) { c = z; }\n")
+    _unreadable(monkeypatch, tmp_path / "b")
+    r = CliRunner().invoke(cli, ["lint", str(tmp_path)])
+    assert r.exception is None or isinstance(r.exception, SystemExit), r.exception
+    assert r.exit_code == 1
+    lines = gcc_lines(r.stdout)
+    assert f"{tmp_path / 'b'}: error: cannot read directory: Permission denied" in lines
+    assert list(dict.fromkeys(x.split(":")[0] for x in lines)) == [
+        str(tmp_path / "a" / "s.glsl"), str(tmp_path / "b"), str(tmp_path / "c" / "u.glsl")]
+
+
+def test_input_errors_are_labelled_input_not_glslang(tmp_path):
+    bad = tmp_path / "bad.glsl"
+    bad.write_text("void mainImage(out vec4 c, in vec2 f) { c = x; }\n")
+    none = tmp_path / "none.glsl"
+    r = run(str(none), str(bad), "--format", "github")
+    titles = [line.split("title=")[1].split("::")[0] for line in r.stdout.splitlines()]
+    assert titles[0] == "input" and set(titles[1:]) == {"glslang"}
+    r = run(str(none), str(bad), "--format", "sarif")
+    sarif = json.loads(r.stdout)["runs"][0]
+    rules = [d["id"] for d in sarif["tool"]["driver"]["rules"]]
+    got = [(x["ruleId"], rules[x["ruleIndex"]]) for x in sarif["results"]]
+    assert got[0] == ("input", "input") and set(got[1:]) == {("glslang", "glslang")}

@@ -92,7 +92,7 @@ def test_sarif_rules_come_from_the_table():
                          Diagnostic("a.glsl", 4, 1, "error", "syntax error")], shaders=1)
     run = json.loads(format_report(result, "sarif"))["runs"][0]
     descriptors = run["tool"]["driver"]["rules"]
-    assert [d["id"] for d in descriptors] == CODES + ["glslang"]
+    assert [d["id"] for d in descriptors] == CODES + ["glslang", "input"]
     for r, d in zip(rules.RULES, descriptors):
         assert (d["shortDescription"]["text"], d["fullDescription"]["text"],
                 d["defaultConfiguration"]["level"]) == (r.summary, r.description, r.severity)

@@ -44,6 +44,15 @@ _PASS_FILE_NAMES = {filename: name for name, (_, filename) in PASS_FILES.items()
 class LintResult:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     shaders: int = 0  # shaders linted
+    #: indices in ``diagnostics`` of the errors that stopped a file from being checked at all
+    #: (no such file, unreadable, not a shader): SARIF and github label them ``input``
+    input_errors: set[int] = field(default_factory=set)
+
+    def rule_of(self, index: int) -> str:
+        """The rule a diagnostic is reported under: its check's code, ``input`` for a file that
+        could not be checked, else ``glslang`` (the compiler's own messages)."""
+        d = self.diagnostics[index]
+        return d.code or (INPUT_RULE["id"] if index in self.input_errors else "glslang")
 
     @property
     def errors(self) -> int:
@@ -80,22 +89,33 @@ def _is_shader_folder(d: Path) -> bool:
     return any((d / f).is_file() for f in _PASS_FILE_NAMES)
 
 
-def _walk(root: Path) -> Iterable[Path]:
-    """Shader folders and loose ``.glsl`` files under ``root``, sorted, hidden dirs skipped."""
-    if _is_shader_folder(root):
-        yield root
-        return
+def _entry_is(entry: os.DirEntry, kind: str) -> bool:
     try:
-        entries = sorted(root.iterdir())
-    except OSError:
+        return entry.is_dir() if kind == "dir" else entry.is_file()
+    except OSError:  # a broken or unreadable link: neither
+        return False
+
+
+def _walk(root: Path) -> Iterable[Path | Diagnostic]:
+    """Shader folders and loose ``.glsl`` files under ``root``, sorted, hidden dirs skipped; a
+    folder that cannot be read is a diagnostic at its path, and the walk goes on."""
+    try:
+        with os.scandir(root) as it:
+            entries = sorted(it, key=lambda e: e.name)
+    except OSError as e:
+        yield Diagnostic(str(root), None, None, "error",
+                         f"cannot read directory: {e.strerror or e}")
+        return
+    if any(e.name in _PASS_FILE_NAMES and _entry_is(e, "file") for e in entries):
+        yield root
         return
     for e in entries:
         if e.name.startswith(".") or e.name in _SKIP_DIRS:
             continue
-        if e.is_dir():
-            yield from _walk(e)
-        elif e.suffix == ".glsl" and e.is_file():
-            yield e
+        if _entry_is(e, "dir"):
+            yield from _walk(Path(e.path))
+        elif e.name.endswith(".glsl") and _entry_is(e, "file"):
+            yield Path(e.path)
 
 
 def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
@@ -127,7 +147,9 @@ def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
                 out.append(Diagnostic(spec, None, None, "error", "no shaders here (looked for "
                                       ".glsl files and shader folders, recursively)"))
             for f in found:
-                if f.is_dir():
+                if isinstance(f, Diagnostic):
+                    out.append(f)
+                elif f.is_dir():
                     add(f, lambda f=f: load_folder(f))
                 else:
                     add(f, lambda f=f: Shader.from_code(read_source(f), str(f)))
@@ -442,6 +464,8 @@ def lint_paths(specs: Sequence[str], *, jobs: int | None = None,
     for t in targets:
         diags = next(per_shader) if isinstance(t, Shader) else [t]
         for d in diags:
+            if not isinstance(t, Shader):
+                result.input_errors.add(len(result.diagnostics))
             p = _display_path(d.path, cwd)
             result.diagnostics.append(d if p == d.path else Diagnostic(
                 p, d.line, d.column, d.severity, d.message, d.code, d.source_line))
@@ -468,20 +492,27 @@ _GLSLANG_RULE = {"id": "glslang",
                  "defaultConfiguration": {"level": "error"}}
 
 
+#: SARIF's rule for a file that could not be checked at all (missing, unreadable, not GLSL)
+INPUT_RULE = {"id": "input",
+              "shortDescription": {"text": "the file or folder could not be read or loaded as "
+                                           "a shader, so it was not checked"},
+              "defaultConfiguration": {"level": "error"}}
+
+
 def _sarif_rules() -> list[dict]:
-    """SARIF's ``tool.driver.rules``: one per site rule, then glslang's."""
+    """SARIF's ``tool.driver.rules``: one per site rule, then glslang's, then input errors'."""
     return [{"id": r.code, "shortDescription": {"text": r.summary},
              "fullDescription": {"text": r.description},
              "defaultConfiguration": {"level": r.severity}}
-            for r in checks.RULES] + [_GLSLANG_RULE]
+            for r in checks.RULES] + [_GLSLANG_RULE, INPUT_RULE]
 
 
 def _sarif(result: LintResult) -> dict:
     rules = _sarif_rules()
     index = {r["id"]: i for i, r in enumerate(rules)}
     results = []
-    for d in result.diagnostics:
-        rule = d.code or "glslang"
+    for i, d in enumerate(result.diagnostics):
+        rule = result.rule_of(i)
         loc: dict = {"artifactLocation": {"uri": Path(d.path).as_posix()}}
         if d.line is not None:
             region: dict = {"startLine": d.line}
@@ -489,7 +520,7 @@ def _sarif(result: LintResult) -> dict:
                 region["startColumn"] = d.column
             loc["region"] = region
         results.append({
-            "ruleId": rule, "ruleIndex": index.get(rule, len(rules) - 1),
+            "ruleId": rule, "ruleIndex": index[rule],
             "level": d.severity if d.severity in ("error", "warning") else "note",
             "message": {"text": d.message},
             "locations": [{"physicalLocation": loc}],
@@ -517,14 +548,14 @@ def format_report(result: LintResult, fmt: str = "gcc") -> str:
         return json.dumps(_sarif(result), indent=2) + "\n"
     if fmt == "github":
         lines = []
-        for d in diags:
+        for i, d in enumerate(diags):
             kind = {"error": "error", "warning": "warning"}.get(d.severity, "notice")
             props = [f"file={_github_escape(d.path, True)}"]
             if d.line is not None:
                 props.append(f"line={d.line}")
                 if d.column is not None:
                     props.append(f"col={d.column}")
-            props.append(f"title={_github_escape(d.code or 'glslang', True)}")
+            props.append(f"title={_github_escape(result.rule_of(i), True)}")
             lines.append(f"::{kind} {','.join(props)}::{_github_escape(d.message)}\n")
         return "".join(lines)
     raise ValueError(f"unknown format {fmt!r}")
