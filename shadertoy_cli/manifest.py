@@ -23,12 +23,14 @@ cannot exist offline; ``still = "file.png"`` binds an image in their place).
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from shadertoy_cli.errors import InputError
+from shadertoy_cli.media.reading import within
 from shadertoy_cli.tomlfile import TomlFile, read_toml
 from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, PASS_FILES, ChannelInput, InputKind,
                                   Sampler)
@@ -136,6 +138,10 @@ class _Reader:
         if p.is_absolute() or ".." in p.parts:
             raise self.fail(f"path {rel!r} must be relative and inside the shader folder",
                             needle)
+        if not within(folder / p, folder):
+            raise self.fail(f"path {rel!r} leads (through a symlink) to "
+                            f"{os.path.realpath(folder / p)}, outside the shader folder; copy "
+                            "the file into the folder", needle)
         return folder / p
 
     def choice(self, value: dict, key: str, allowed: tuple, default: str, section: str,

@@ -16,6 +16,7 @@ from click.testing import CliRunner
 from shadertoy_cli.cli import cli
 from shadertoy_cli.manifest import load_shader_manifest
 from shadertoy_cli.shader import load_folder
+from shadertoy_cli.site.folder import IMPORT_MARK
 from shadertoy_cli.site.json_io import parse_shader, select_shader
 
 if sys.version_info >= (3, 11):
@@ -167,11 +168,11 @@ def test_import_with_some_media_missing_lists_only_those(tmp_path):
 
 def test_media_is_found_in_a_mirror_of_the_sites_media_folder(tmp_path):
     (tmp_path / "mirror" / "a").mkdir(parents=True)
-    (tmp_path / "mirror" / "a" / TEX).write_bytes(b"png")
+    (tmp_path / "mirror" / "a" / TEX).write_bytes((MEDIA / TEX).read_bytes())
     r = run("import", str(FIXTURES / "multipass_api.json"), str(tmp_path / "o"),
             "--media", str(tmp_path / "mirror"))
     assert r.exit_code == 0, r.output
-    assert (tmp_path / "o" / "media" / TEX).read_bytes() == b"png"
+    assert (tmp_path / "o" / "media" / TEX).read_bytes() == (MEDIA / TEX).read_bytes()
 
 
 def test_media_option_must_be_a_directory(tmp_path):
@@ -249,7 +250,7 @@ def test_export_cube_a_and_cubemap_folder(tmp_path):
 
 def test_export_of_a_hand_written_folder(tmp_path):
     (tmp_path / "f" / "tex").mkdir(parents=True)
-    (tmp_path / "f" / "tex" / "rock.png").write_bytes(b"png")
+    (tmp_path / "f" / "tex" / "rock.png").write_bytes((MEDIA / TEX).read_bytes())
     (tmp_path / "f" / "image.glsl").write_text("void mainImage(out vec4 c, in vec2 f) "
                                                "{ c = texture(iChannel0, f); }\n")
     (tmp_path / "f" / "shadertoy.toml").write_text(
@@ -264,7 +265,7 @@ def test_export_of_a_hand_written_folder(tmp_path):
     r = run("import", str(tmp_path / "f.json"), str(tmp_path / "g"), "--media",
             str(tmp_path / "f" / "tex"))
     assert r.exit_code == 0, r.output
-    assert (tmp_path / "g" / "media" / "rock.png").read_bytes() == b"png"
+    assert (tmp_path / "g" / "media" / "rock.png").read_bytes() == (MEDIA / TEX).read_bytes()
 
 
 def test_export_errors(tmp_path):
@@ -296,7 +297,8 @@ def test_shapes_wrapped_bare_list_results_and_renderpass_list(tmp_path):
     r = run("import", write_json(tmp_path, s["renderpass"], "rp.json"), str(tmp_path / "rp"),
             "--media", str(MEDIA))
     assert r.exit_code == 0, r.output
-    assert (tmp_path / "rp" / "shadertoy.toml").read_text().startswith("[image]\n")
+    assert (tmp_path / "rp" / "shadertoy.toml").read_text().startswith(IMPORT_MARK +
+                                                                         "\n[image]\n")
 
 
 def test_a_list_of_several_shaders_needs_id(tmp_path):
@@ -367,16 +369,17 @@ def test_empty_common_and_pass_descriptions_are_noted(tmp_path):
 def test_refuses_a_non_empty_dir_without_force(tmp_path):
     dest = tmp_path / "o"
     dest.mkdir()
-    (dest / "mine.txt").write_text("keep")
+    (dest / "image.glsl").write_text("old")
     src = str(FIXTURES / "sound_media.json")
     r = run("import", src, str(dest))
     assert (r.exit_code, r.output) == (1, f"{dest}: error: directory is not empty (use --force "
                                           "to replace it)\n")
-    assert sorted(p.name for p in dest.iterdir()) == ["mine.txt"]
-    r = run("import", src, str(dest), "--force")
+    assert sorted(p.name for p in dest.iterdir()) == ["image.glsl"]
+    r = run("import", src, str(dest), "--force")  # a folder of pass files only: replaced
     assert r.exit_code == 0, r.output
     assert sorted(p.name for p in dest.iterdir()) == ["image.glsl", "shadertoy.toml",
                                                       "sound.glsl"]
+    assert (dest / "image.glsl").read_text() != "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]  # no temp dirs left
 
 
@@ -548,7 +551,8 @@ HOSTILE = [
      "ver: unsupported version '0.2' (this reads \"0.1\")"),
     ("same media, two kinds", lambda d: _mp(d)["renderpass"][0]["inputs"].append(
         {"id": 1, "src": f"/media/a/{TEX}", "ctype": "volume", "channel": 3}),
-     None),  # allowed: the same file bound twice is copied once
+     f"renderpass[1].inputs[1]: '/media/a/{TEX}' clashes with the media of "
+     "renderpass[0].inputs[2]"),  # one file cannot be a texture and a volume
 ]
 
 
@@ -615,12 +619,12 @@ def test_commands_have_help():
 
 
 def test_a_failure_while_writing_leaves_nothing_behind(tmp_path, monkeypatch):
-    from shadertoy_cli.site import json_io as site_json
+    from shadertoy_cli.site import folder as site_folder
 
     def broken(*a, **k):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(site_json.shutil, "copyfile", broken)
+    monkeypatch.setattr(site_folder.shutil, "copyfileobj", broken)
     dest = tmp_path / "o"
     r = run("import", str(FIXTURES / "multipass_api.json"), str(dest), "--media", str(MEDIA))
     assert (r.exit_code, r.output) == (1, f"{dest}: error: cannot write: No space left on "
@@ -628,13 +632,14 @@ def test_a_failure_while_writing_leaves_nothing_behind(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_force_puts_the_old_folder_back_when_the_swap_fails(tmp_path, monkeypatch):
-    from shadertoy_cli.site import json_io as site_json
+@pytest.mark.parametrize("exchange", [True, False], ids=["renameat2", "two renames"])
+def test_force_puts_the_old_folder_back_when_the_swap_fails(tmp_path, monkeypatch, exchange):
+    from shadertoy_cli.site import folder as site_folder
 
     dest = tmp_path / "o"
     dest.mkdir()
-    (dest / "mine.txt").write_text("keep")
-    real = site_json.os.replace
+    (dest / "image.glsl").write_text("keep")
+    real = site_folder.os.replace
     calls = []
 
     def flaky(a, b):
@@ -643,8 +648,16 @@ def test_force_puts_the_old_folder_back_when_the_swap_fails(tmp_path, monkeypatc
             raise OSError(5, "Input/output error")
         return real(a, b)
 
-    monkeypatch.setattr(site_json.os, "replace", flaky)
+    def failing_exchange(a, b):
+        raise OSError(5, "Input/output error")
+
+    if exchange:
+        monkeypatch.setattr(site_folder, "_exchange", failing_exchange)
+    else:
+        monkeypatch.setattr(site_folder, "_exchange", lambda a, b: False)
+        monkeypatch.setattr(site_folder.os, "replace", flaky)
     r = run("import", str(FIXTURES / "sound_media.json"), str(dest), "--force")
     assert (r.exit_code, r.output) == (1, f"{dest}: error: cannot write: Input/output error\n")
-    assert sorted(p.name for p in dest.iterdir()) == ["mine.txt"]
+    assert sorted(p.name for p in dest.iterdir()) == ["image.glsl"]
+    assert (dest / "image.glsl").read_text() == "keep"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]

@@ -16,16 +16,20 @@ import tempfile
 import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO, Iterator
+from typing import Any, BinaryIO, Iterable, Iterator
 
 import numpy as np
 
 from shadertoy_cli.errors import InputError, OutputError, UsageError
+from shadertoy_cli.media import files, reading
 
 STILL_EXTENSIONS = {".png", ".exr", ".jpg", ".jpeg"}
 ANIMATION_EXTENSIONS = {".gif"}
 AUDIO_EXTENSIONS = {".wav"}
-_PATTERN_RE = re.compile(r"%0?\d*d")
+#: a frame-sequence pattern's one integer field: %d, %4d, %04d
+_FIELD_RE = re.compile(r"%0?\d*d")
+#: the most frames a sequence holds (the longest file name is checked with the last one)
+MAX_SEQUENCE_FRAMES = 100_000
 
 
 @dataclass(frozen=True)
@@ -50,7 +54,7 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
     if target == "-":
         return OutputSpec("-", "stdout", "" if animated else ".png")
     ext = Path(target).suffix.lower()
-    if _PATTERN_RE.search(Path(target).name):
+    if is_pattern(target):
         if ext not in STILL_EXTENSIONS:
             raise UsageError(f"unknown extension {ext or '(none)'!r} for a frame sequence "
                              f"(use one of {', '.join(sorted(STILL_EXTENSIONS))})")
@@ -66,51 +70,75 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
                      f"(use one of {', '.join(known)}, a pattern like frames/%04d.png, or -)")
 
 
+def _fields(name: str) -> tuple[int, bool]:
+    """(integer fields like %04d, any other % conversion) in a file name; %% is a literal %."""
+    count, other, i = 0, False, 0
+    while True:
+        i = name.find("%", i)
+        if i < 0:
+            return count, other
+        if name.startswith("%%", i):
+            i += 2
+            continue
+        m = _FIELD_RE.match(name, i)
+        if m:
+            count += 1
+            i = m.end()
+        else:
+            other = True
+            i += 1
+
+
+def is_pattern(target: str) -> bool:
+    """Whether ``target`` names a frame sequence: its file name has exactly one integer field
+    (``%04d``); any other % in it must be ``%%``. A name with no integer field is a plain file
+    name (``100%.png``); one with two fields, or a field and another conversion, is refused."""
+    count, other = _fields(Path(target).name)
+    if count == 0:
+        return False
+    if count > 1 or other:
+        raise UsageError(f"{target!r}: a frame-sequence pattern takes exactly one integer field "
+                         "like %04d in its file name (write %% for a literal %)")
+    return True
+
+
 # --- atomic files ---------------------------------------------------------------------------
 
 @contextlib.contextmanager
 def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
-    """A temporary path beside ``dest``; renamed onto ``dest`` only if the block succeeds."""
-    dest = Path(dest)
-    parent = dest.parent if str(dest.parent) else Path(".")
-    if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
+    """A temporary path beside ``dest``; renamed onto ``dest`` only if the block succeeds
+    (see :class:`~shadertoy_cli.media.files.AtomicFile`)."""
+    f = files.AtomicFile(dest)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=f".tmp{dest.suffix}",
-                                   dir=parent)
+        yield f.path
     except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a written file gets the usual mode
-    try:
-        yield tmp
-        os.replace(tmp, dest)
-    except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        f.discard()
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
+    except BaseException:
+        f.discard()
+        raise
+    f.commit()
 
 
 def _check_writable(dest: str | os.PathLike[str]) -> None:
     """Fail before rendering when ``dest`` clearly cannot be written."""
-    dest = Path(dest)
-    parent = dest.parent if str(dest.parent) else Path(".")
+    parent = files.parent_of(dest)
     if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
+        raise OutputError(f"cannot write: directory {parent} does not exist", path=dest)
     if not os.access(parent, os.W_OK):
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} is not writable")
-    if dest.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: is a directory")
+        raise OutputError(f"cannot write: directory {parent} is not writable", path=dest)
+    files.check_name(dest)
+    files.check_replaceable(dest)
 
 
 def check_target(spec: OutputSpec) -> None:
+    """Fail before rendering when the output cannot be written (a missing or read-only folder,
+    a name too long, a directory or device in the way)."""
     if spec.kind in ("still", "gif", "wav"):
         _check_writable(spec.target)
     elif spec.kind == "sequence":
-        _check_writable(spec.target % 0)
+        _check_writable(sequence_path(spec.target, 0))
+        files.check_name(sequence_path(spec.target, MAX_SEQUENCE_FRAMES - 1))
 
 
 # --- stills ---------------------------------------------------------------------------------
@@ -142,11 +170,19 @@ def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
 
 
 def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
-    """One frame to ``path``; the format follows the extension. EXR keeps float values.
+    """One frame to ``path``, atomically; the format follows the extension. EXR keeps float
+    values.
 
     ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
-    path = str(path)
-    ext = Path(path).suffix.lower()
+    with atomic_path(path) as tmp:
+        _encode_still(tmp, arr, fast=fast, ext=Path(str(path)).suffix.lower())
+
+
+def _encode_still(path: str, arr: np.ndarray, *, fast: bool = False,
+                  ext: str | None = None) -> None:
+    """Encode one frame into the file ``path`` (in the format of ``ext``, else of its own
+    extension)."""
+    ext = ext or Path(path).suffix.lower()
     if ext == ".exr":
         data = arr.astype(np.float32) if arr.dtype != np.float32 else arr
         if arr.dtype == np.uint8:
@@ -157,8 +193,7 @@ def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = F
         data = arr
     if ext in (".jpg", ".jpeg"):
         data = data[..., :3]  # JPEG has no alpha; the Image pass's alpha is 1 anyway
-    with atomic_path(path) as tmp:
-        _oiio_write(tmp, data, "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
+    _oiio_write(path, data, "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
 
 
 def to_rgba8(arr: np.ndarray) -> np.ndarray:
@@ -180,24 +215,77 @@ def png_bytes(arr: np.ndarray) -> bytes:
 def read_image(path: str | os.PathLike[str], *, max_side: int | None = None) -> np.ndarray:
     """An image file as an (h, w, c) array (uint8 for 8-bit files, float32 otherwise).
 
-    ``max_side`` refuses larger images before decoding them."""
+    Only a regular file is read (a FIFO or device is refused, see :mod:`.reading`); an image
+    wider or taller than ``max_side``, or decoding to more than
+    :func:`~.reading.max_input_bytes`, is refused from its header, before it is decoded. Every
+    failure is one line of ours naming the file (the decoder's own words in brackets)."""
     import OpenImageIO as oiio
 
-    inp = oiio.ImageInput.open(str(path))
+    st = reading.stat_regular(path, "image")
+    reading.check_decoded_size(st.st_size, "the file", path)
+    with _quiet_stderr() as said:
+        inp = oiio.ImageInput.open(str(path))
     if inp is None:
-        raise InputError(f"{path}: error: cannot read image: {oiio.geterror().strip()}")
+        raise InputError(f"cannot read image: {_decoder_words(oiio.geterror(), said)}",
+                         path=path)
     try:
         spec = inp.spec()
         if max_side is not None and max(spec.width, spec.height) > max_side:
-            raise InputError(f"{path}: error: image is {spec.width}x{spec.height}; at most "
-                             f"{max_side} each side")
+            raise InputError(f"image is {spec.width}x{spec.height}; at most {max_side} each "
+                             "side", path=path)
         fmt = oiio.UINT8 if spec.format == oiio.UINT8 else oiio.FLOAT
-        data = inp.read_image(fmt)
-        if data is None:
-            raise InputError(f"{path}: error: cannot read image: {inp.geterror().strip()}")
+        nbytes = spec.width * spec.height * spec.nchannels * (1 if fmt == oiio.UINT8 else 4)
+        reading.check_decoded_size(nbytes, f"a {spec.width}x{spec.height} image of "
+                                   f"{spec.nchannels} channels", path)
+        with _quiet_stderr() as said:
+            data = inp.read_image(fmt)
+        if data is None or inp.has_error:
+            raise InputError(f"cannot read image: corrupt or truncated "
+                             f"({_decoder_words(inp.geterror(), said)})", path=path)
     finally:
         inp.close()
     return np.asarray(data).reshape(spec.height, spec.width, spec.nchannels)
+
+
+def _decoder_words(error: str, said: list[str]) -> str:
+    """A decoder's complaint as one line: its first line, or what it printed itself."""
+    for text in (error, *said):
+        for line in text.splitlines():
+            line = re.sub(r"^(?:libpng error|PNG read error):\s*", "", line.strip())
+            if line:
+                return line
+    return "unknown error"
+
+
+_STDERR_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _quiet_stderr() -> Iterator[list[str]]:
+    """Catch what C libraries print on file descriptor 2 while the block runs (libpng writes
+    "libpng error: ..." there itself); the text is handed back for the message."""
+    said: list[str] = []
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):  # no real stderr (a test runner's buffer)
+        fd = 2
+    with _STDERR_LOCK:
+        try:
+            saved = os.dup(fd)
+        except OSError:
+            yield said
+            return
+        with tempfile.TemporaryFile() as catch:
+            with contextlib.suppress(Exception):
+                sys.stderr.flush()
+            os.dup2(catch.fileno(), fd)
+            try:
+                yield said
+            finally:
+                os.dup2(saved, fd)
+                os.close(saved)
+                catch.seek(0)
+                said.append(catch.read(4096).decode("utf-8", "replace"))
 
 
 # --- GIF --------------------------------------------------------------------------------------
@@ -317,41 +405,63 @@ class FrameWriter:
             self.abort()
 
 
+#: the longest one GIF frame may show: its delay is a 16-bit count of centiseconds
+MAX_GIF_DELAY_MS = 65535 * 10
+
+
 class GifWriter(FrameWriter):
-    """A looping GIF, encoded as the frames arrive and written atomically at :meth:`close`.
+    """A looping GIF, encoded as the frames arrive and streamed to a temporary file beside
+    ``path`` that replaces ``path`` only at :meth:`close` (an abandoned GIF leaves nothing).
 
     Each frame is quantised (:func:`quantize_frame`) and LZW-encoded (Pillow's GIF encoder) as
-    soon as the next frame fixes its delay, so no encoding piles up at the end. A frame equal to
-    the one before lengthens that frame's delay instead; a frame that changes only in part is
-    stored as the rectangle that changed (the rest stays on screen: disposal 1). Delays are
-    whole centiseconds that keep to the true timeline (:func:`gif_delays_ms`)."""
+    soon as the next frame fixes its delay, and written out at once: memory holds one frame or
+    two, however long the GIF. A frame equal to the one before lengthens that frame's delay
+    instead (up to the 655.35 s a GIF delay can say; then a one-pixel frame that changes
+    nothing carries the rest); a frame that changes only in part is stored as the rectangle
+    that changed (the rest stays on screen: disposal 1). Delays are whole centiseconds that
+    keep to the true timeline (:func:`gif_delays_ms`)."""
 
     def __init__(self, path: str | os.PathLike[str], fps: float):
         self.path = str(path)
         self.fps = fps
         self.count = 0  # frames encoded
-        self.chunks: list[bytes] = []
-        self._header: list[bytes] | None = None
+        self._file = files.AtomicFile(self.path)
+        self._out: Any = None  # the open temporary file, from the first frame on
+        self._header = False
         self._last: np.ndarray | None = None  # the last distinct frame, as given
         self._pending: tuple | None = None  # (image, offset, first frame, last frame + 1)
         super().__init__()
+
+    def _delay(self, first: int, end: int) -> int:
+        return sum(_frame_delay_ms(i, self.fps) for i in range(first, end))
 
     def _encode(self, arr: np.ndarray) -> None:
         i = self.count
         self.count += 1
         last = self._last
         if last is not None and last.shape != arr.shape:
-            raise OutputError(f"{self.path}: error: frame {i} is {arr.shape[1]}x{arr.shape[0]}, "
-                              f"the GIF is {last.shape[1]}x{last.shape[0]}")
+            raise OutputError(f"frame {i} is {arr.shape[1]}x{arr.shape[0]}, the GIF is "
+                              f"{last.shape[1]}x{last.shape[0]}", path=self.path)
         box = _changed_box(last, arr)
         if box is None:  # the same picture: the frame on screen stays longer
-            self._pending = self._pending[:3] + (i + 1,)
-            return
+            assert self._pending is not None
+            if self._delay(self._pending[2], i + 1) <= MAX_GIF_DELAY_MS:
+                self._pending = self._pending[:3] + (i + 1,)
+                return
+            box = (0, 1, 0, 1)  # a delay GIF cannot hold: go on with a pixel left as it was
         y0, y1, x0, x1 = box
         image = quantize_frame(arr[y0:y1, x0:x1])
         self._flush()
         self._pending = (image, (x0, y0), i, i + 1)
         self._last = arr
+
+    def _write(self, chunks: Iterable[bytes]) -> None:
+        try:
+            if self._out is None:
+                self._out = open(self._file.path, "wb")
+            self._out.writelines(chunks)
+        except OSError as e:
+            raise OutputError(f"cannot write: {e.strerror or e}", path=self.path) from None
 
     def _flush(self) -> None:
         from PIL import GifImagePlugin
@@ -359,23 +469,45 @@ class GifWriter(FrameWriter):
         if self._pending is None:
             return
         image, offset, first, end = self._pending
-        if self._header is None:  # the first frame is whole: it sets the canvas
-            self._header = GifImagePlugin.getheader(image, info={"loop": 0})[0]
-        delay = sum(_frame_delay_ms(i, self.fps) for i in range(first, end))
-        self.chunks.extend(gif_frame_bytes(image, offset, delay))
+        if not self._header:  # the first frame is whole: it sets the canvas
+            self._write(GifImagePlugin.getheader(image, info={"loop": 0})[0])
+            self._header = True
+        self._write(gif_frame_bytes(image, offset, self._delay(first, end)))
         self._pending = None
 
     def _finish(self) -> None:
         if not self.count:
-            raise OutputError(f"{self.path}: error: no frames to write")
-        self._flush()
-        assert self._header is not None
-        with atomic_path(self.path) as tmp:
-            with open(tmp, "wb") as f:
-                f.writelines(self._header)
-                f.writelines(self.chunks)
-                f.write(b";")  # the GIF trailer
+            self._discard()
+            raise OutputError("no frames to write", path=self.path)
+        try:
+            self._flush()
+            self._write([b";"])  # the GIF trailer
+            self._out.close()
+        except OSError as e:
+            self._discard()
+            raise OutputError(f"cannot write: {e.strerror or e}", path=self.path) from None
+        except BaseException:
+            self._discard()
+            raise
+        self._file.commit()
         self.written.append(self.path)
+
+    def _discard(self) -> None:
+        if self._out is not None:
+            with contextlib.suppress(OSError):
+                self._out.close()
+        self._file.discard()
+
+    def close(self) -> None:
+        try:
+            super().close()
+        except BaseException:
+            self._discard()
+            raise
+
+    def abort(self) -> None:
+        super().abort()
+        self._discard()
 
 
 def gif_frame_bytes(image, offset: tuple[int, int] = (0, 0), delay_ms: int = 0) -> list[bytes]:
@@ -408,21 +540,57 @@ def _changed_box(before: np.ndarray | None, after: np.ndarray) -> tuple[int, int
 # --- sequences and streams ------------------------------------------------------------------
 
 def sequence_path(pattern: str, index: int) -> str:
-    return pattern % index
+    """Frame ``index`` of ``pattern``: its file name's integer field filled in (the folder's
+    name is taken as written, % and all)."""
+    head, name = os.path.split(pattern)
+    return os.path.join(head, name % index)
 
 
 class SequenceWriter(FrameWriter):
-    """Numbered stills from a printf pattern (``out/%04d.png``), frame 0 first, each written
-    atomically as it arrives (PNG at zlib level 1: these are intermediates for ffmpeg)."""
+    """Numbered stills from a printf pattern (``out/%04d.png``), frame 0 first (PNG at zlib
+    level 1: these are intermediates for ffmpeg), written as a whole or not at all.
+
+    Each frame is encoded to a temporary file beside its name as it arrives; :meth:`close`
+    renames them all into place, in order. A render that fails or is interrupted part-way
+    removes its temporary files and leaves the folder as it was: no frame of the interrupted
+    run, and every older file untouched (see docs/cli.md)."""
 
     def __init__(self, pattern: str):
         self.pattern = pattern
+        self._pending: list[files.AtomicFile] = []
         super().__init__()
 
     def _encode(self, arr: np.ndarray) -> None:
-        path = sequence_path(self.pattern, len(self.written))
-        write_still(path, arr, fast=True)
-        self.written.append(path)
+        f = files.AtomicFile(sequence_path(self.pattern, len(self._pending)))
+        self._pending.append(f)  # before writing: abort removes it whatever happens
+        _encode_still(f.path, arr, fast=True)
+
+    def _finish(self) -> None:
+        for f in self._pending:
+            try:
+                f.commit()
+            except OutputError as e:
+                self._discard()
+                done = (f"frames {sequence_path(self.pattern, 0)} to {self.written[-1]} were "
+                        f"written, the rest were not" if self.written else "no frame was written")
+                raise OutputError(f"{e.message} ({done})", path=e.path) from None
+            self.written.append(str(f.dest))
+
+    def _discard(self) -> None:
+        for f in self._pending:
+            if not f.done:
+                f.discard()
+
+    def close(self) -> None:
+        try:
+            super().close()
+        except BaseException:
+            self._discard()
+            raise
+
+    def abort(self) -> None:
+        super().abort()
+        self._discard()
 
 
 def write_raw(stream: BinaryIO, arr: np.ndarray) -> None:

@@ -14,6 +14,7 @@ import numpy as np
 from shadertoy_cli.errors import InputError
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.manifest import KeyEvent, MouseEvent, ShaderManifest
+from shadertoy_cli.media import reading
 from shadertoy_cli.media.output import read_image
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bmp", ".tga",
@@ -69,28 +70,44 @@ def cubemap_faces(source: str | Path) -> list[np.ndarray]:
     return [np.ascontiguousarray(f) for f in faces]
 
 
+#: the site's volume header: 'BIN\0', uint32 x, y, z, uint8 channels, layout, uint16 format
+_VOLUME_HEADER = struct.Struct("<4sIIIBBH")
+MAX_VOLUME_SIDE = 1024
+
+
 def read_volume(path: str | Path) -> np.ndarray:
     """A volume in the site's binary format: 'BIN\\0', uint32 x, y, z, uint8 channels,
     uint8 layout, uint16 format (0 = uint8, 10 = float32), then the voxels. Returns
-    (z, y, x, channels)."""
+    (z, y, x, channels).
+
+    The file must be a regular file of exactly the size its header announces, and the voxels
+    within :func:`~shadertoy_cli.media.reading.max_input_bytes`; nothing past the header is
+    read before that is known."""
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as e:
-        raise InputError(f"{p}: error: cannot read: {e.strerror or e}") from None
-    if len(data) < 20 or data[:4] != b"BIN\0":
-        raise InputError(f"{p}: error: not a volume in the site's binary format")
-    x, y, z, ch, _layout, fmt = struct.unpack_from("<IIIBBH", data, 4)
-    dtype = {0: np.uint8, 10: np.float32}.get(fmt)
-    if dtype is None or not 1 <= ch <= 4 or max(x, y, z) > 1024:
-        raise InputError(f"{p}: error: unsupported volume ({x}x{y}x{z}, {ch} channels, "
-                         f"format {fmt})")
-    count = x * y * z * ch
-    body = np.frombuffer(data, dtype=dtype, count=count, offset=20) if \
-        len(data) >= 20 + count * np.dtype(dtype).itemsize else None
-    if body is None:
-        raise InputError(f"{p}: error: volume file is truncated")
-    return body.reshape(z, y, x, ch)
+    with reading.open_regular(p, "volume") as (f, size):
+        if size < _VOLUME_HEADER.size:
+            raise InputError("not a volume in the site's binary format (too short for its "
+                             "header)", path=p)
+        magic, x, y, z, ch, _layout, fmt = _VOLUME_HEADER.unpack(
+            reading.read_exact(f, _VOLUME_HEADER.size, "volume", p))
+        if magic != b"BIN\0":
+            raise InputError("not a volume in the site's binary format", path=p)
+        dtype = {0: np.uint8, 10: np.float32}.get(fmt)
+        if dtype is None or not 1 <= ch <= 4 or min(x, y, z) < 1 or \
+                max(x, y, z) > MAX_VOLUME_SIDE:
+            raise InputError(f"unsupported volume ({x}x{y}x{z}, {ch} channels, format {fmt}; "
+                             f"sides 1..{MAX_VOLUME_SIDE}, 1-4 channels, format 0 or 10)",
+                             path=p)
+        count = x * y * z * ch
+        nbytes = count * np.dtype(dtype).itemsize
+        reading.check_decoded_size(nbytes, f"a {x}x{y}x{z} volume of {ch} channels", p)
+        body = size - _VOLUME_HEADER.size
+        if body != nbytes:
+            what = "truncated" if body < nbytes else "longer than its header says"
+            raise InputError(f"volume file is {what}: its {x}x{y}x{z} header announces "
+                             f"{nbytes} bytes of voxels, the file holds {body}", path=p)
+        data = reading.read_exact(f, nbytes, "volume", p)
+    return np.frombuffer(data, dtype=dtype, count=count).reshape(z, y, x, ch)
 
 
 def write_volume(path: str | Path, voxels: np.ndarray) -> None:

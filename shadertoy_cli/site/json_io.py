@@ -15,14 +15,16 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
-import tempfile
+import stat
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from shadertoy_cli.errors import InputError, OutputError
-from shadertoy_cli.manifest import MANIFEST_NAME, OFFLINE_MEDIA, ShaderManifest, dump_manifest
+from shadertoy_cli.media import reading
+from shadertoy_cli.site import folder as site_folder
+from shadertoy_cli.manifest import OFFLINE_MEDIA, ShaderManifest
 from shadertoy_cli.passes import (BUFFERS, CUBE_A, PASS_FILES, ChannelInput, InputKind, PassKind,
                                   Sampler)
 from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, load_folder
@@ -60,6 +62,7 @@ class MediaRef:
     where: str  # JSON path of the input, for messages
     names: tuple[str, ...]  # file names to find (six for a cubemap, in face order)
     dest: str  # "media/x.png", or "media/<hash>" (a folder) for a cubemap
+    kind: InputKind = InputKind.TEXTURE  # what the files must decode as
 
 
 @dataclass
@@ -134,32 +137,66 @@ def _as_tuple(kind: type | tuple) -> tuple:
 
 
 def read_json(path: str | os.PathLike[str]) -> Any:
-    """The parsed JSON of ``path``, refusing files over 16 MiB and malformed JSON in one line."""
+    """The parsed JSON of ``path`` (``-``: standard input; a pipe or FIFO is read until its
+    writer closes it, giving up when no data comes for a minute), refusing files over 16 MiB
+    and malformed JSON in one line."""
     p = Path(path)
-    try:
-        with open(p, "rb") as f:
-            data = f.read(MAX_JSON_BYTES + 1)
-    except FileNotFoundError:
-        raise InputError(f"{p}: error: no such file") from None
-    except IsADirectoryError:
-        raise InputError(f"{p}: error: is a directory, not a JSON file") from None
-    except OSError as e:
-        raise InputError(f"{p}: error: cannot read: {e.strerror or e}") from None
+    name = "<stdin>" if str(path) == "-" else str(p)
+    if str(path) == "-":
+        data = reading.read_stream(sys.stdin.buffer, MAX_JSON_BYTES, "standard input", name)
+    elif reading.is_stream(p):
+        try:
+            f = open(p, "rb", buffering=0, opener=_nonblocking)
+        except OSError as e:
+            raise InputError(f"cannot read: {e.strerror or e}", path=name) from None
+        with f:
+            data = reading.read_stream(f, MAX_JSON_BYTES, "the pipe", name)
+    else:
+        try:
+            st = os.stat(p)
+        except FileNotFoundError:
+            raise InputError("no such file", path=name) from None
+        except OSError as e:
+            raise InputError(f"cannot read: {e.strerror or e}", path=name) from None
+        if stat.S_ISDIR(st.st_mode):
+            raise InputError("is a directory, not a JSON file", path=name)
+        if st.st_size > MAX_JSON_BYTES:
+            data = b"x" * (MAX_JSON_BYTES + 1)  # refused below without reading it
+        else:
+            data = reading.read_regular(p, MAX_JSON_BYTES, "the JSON file")
     if len(data) > MAX_JSON_BYTES:
-        raise InputError(f"{p}: error: file is over {MAX_JSON_BYTES} bytes; a shader's JSON is "
-                         "at most 16 MiB")
+        raise InputError(f"file is over {MAX_JSON_BYTES} bytes; a shader's JSON is at most "
+                         "16 MiB", path=name)
+    if not data.strip():
+        raise InputError("empty file, not the site's JSON", path=name)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
-        raise InputError(f"{p}: error: invalid UTF-8 at byte {e.start}") from None
+        raise InputError(f"invalid UTF-8 at byte {e.start}", path=name) from None
     try:
-        return json.loads(text, parse_int=_parse_int)
+        return json.loads(text, parse_int=_parse_int, parse_constant=_no_constant)
     except json.JSONDecodeError as e:
-        raise InputError(f"{p}:{e.lineno}:{e.colno}: error: invalid JSON: {e.msg}") from None
+        raise InputError(f"invalid JSON: {e.msg}", path=name, line=e.lineno,
+                         column=e.colno) from None
     except _LongNumber as e:
-        raise InputError(f"{p}: error: invalid JSON: an integer of {e.args[0]} digits") from None
+        raise InputError(f"invalid JSON: an integer of {e.args[0]} digits", path=name) from None
+    except _BadConstant as e:
+        raise InputError(f"invalid JSON: {e.args[0]} is not a JSON number", path=name) from None
     except RecursionError:
-        raise InputError(f"{p}: error: invalid JSON: nested too deeply") from None
+        raise InputError("invalid JSON: nested too deeply", path=name) from None
+
+
+def _nonblocking(path: str, flags: int) -> int:
+    return os.open(path, flags | os.O_NONBLOCK)
+
+
+class _BadConstant(ValueError):
+    pass
+
+
+def _no_constant(s: str) -> Any:
+    """NaN and Infinity are not JSON (Python's reader accepts them by default)."""
+    raise _BadConstant(s)
 
 
 class _LongNumber(ValueError):
@@ -426,13 +463,13 @@ def _input(c: _Checker, inp: dict, iw: str, media: dict[str, MediaRef],
     if ctype == "cubemap":
         stem, ext = os.path.splitext(name)
         names = (name,) + tuple(f"{stem}_{k}{ext}" for k in range(1, 6))
-        ref = MediaRef(iw, names, f"media/{stem}")
         kind = InputKind.CUBEMAP
+        ref = MediaRef(iw, names, f"media/{stem}", kind)
     else:
-        ref = MediaRef(iw, (name,), f"media/{name}")
         kind = InputKind.TEXTURE if ctype == "texture" else InputKind.VOLUME
+        ref = MediaRef(iw, (name,), f"media/{name}", kind)
     prev = media.get(ref.dest)
-    if prev is not None and prev.names != ref.names:
+    if prev is not None and (prev.names != ref.names or prev.kind != ref.kind):
         raise c.fail(iw, f"{src[:80]!r} clashes with the media of {prev.where}")
     media.setdefault(ref.dest, ref)
     return ChannelInput(kind, ref.dest, sampler)
@@ -440,25 +477,17 @@ def _input(c: _Checker, inp: dict, iw: str, media: dict[str, MediaRef],
 
 # --- writing a folder -----------------------------------------------------------------------
 
-def _find_media(media_dir: Path | None, name: str, stem: str) -> Path | None:
-    if media_dir is None:
-        return None
-    for p in (media_dir / name, media_dir / "a" / name, media_dir / stem / name):
-        if p.is_file():
-            return p
-    return None
-
-
 def resolve_media(site: SiteShader, media_dir: Path | None, origin: str
                   ) -> list[tuple[Path, str]]:
-    """(source file, destination relative to the shader folder) for every media file; all
-    missing files are named in one error."""
+    """(source file, destination relative to the shader folder) for every media file, each
+    checked to be a regular file inside ``media_dir`` that decodes as what it claims to be;
+    all missing files are named in one error."""
     copies: list[tuple[Path, str]] = []
     missing: list[str] = []
     for ref in site.media:
         stem = os.path.splitext(ref.names[0])[0]
         for name in ref.names:
-            p = _find_media(media_dir, name, stem)
+            p = site_folder.find_media(media_dir, name, stem)
             if p is None:
                 missing.append(f"{name} ({ref.where})")
             else:
@@ -466,70 +495,32 @@ def resolve_media(site: SiteShader, media_dir: Path | None, origin: str
                 copies.append((p, dest))
     if missing:
         where = f"in {media_dir}" if media_dir is not None else "(no --media DIR given)"
-        raise InputError(f"{origin}: error: {len(missing)} media file"
-                         f"{'s' if len(missing) > 1 else ''} not found {where}: "
-                         f"{', '.join(missing)}")
+        raise InputError(f"{len(missing)} media file{'s' if len(missing) > 1 else ''} not "
+                         f"found {where}: {', '.join(missing)}", path=origin)
+    for ref in site.media:
+        for p, dest in copies:
+            if dest == ref.dest or dest.startswith(ref.dest + "/"):
+                site_folder.check_media(p, ref.kind)
     return copies
-
-
-def _check_dest(dest: Path, force: bool) -> None:
-    if dest.is_symlink() or (dest.exists() and not dest.is_dir()):
-        raise OutputError(f"{dest}: error: exists and is not a directory")
-    if dest.is_dir() and any(dest.iterdir()) and not force:
-        raise OutputError(f"{dest}: error: directory is not empty (use --force to replace it)")
 
 
 def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
                  force: bool = False) -> Path:
-    """Write the folder into a temporary directory beside ``dest``, check that it loads, then
-    rename it into place (replacing ``dest`` only with ``force``)."""
-    dest = Path(os.path.abspath(dest))
-    _check_dest(dest, force)
-    try:
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent))
-    except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
-    try:
-        for name, code in site.code.items():
-            with open(tmp / PASS_FILES[name][1], "w", encoding="utf-8", newline="") as f:
-                f.write(code)
-        for src, rel in copies:
-            target = tmp / rel
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(src, target)
-        man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta))
-        (tmp / MANIFEST_NAME).write_text(dump_manifest(man, tmp), encoding="utf-8")
-        load_folder(tmp)  # what we wrote must load (guards the manifest writer too)
-        if dest.is_dir() and any(dest.iterdir()):
-            old = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".old",
-                                        dir=dest.parent))
-            os.replace(dest, old)
-            try:
-                os.replace(tmp, dest)
-            except OSError:
-                os.replace(old, dest)  # put the old folder back
-                raise
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, dest)  # onto a missing or empty directory
-    except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return dest
+    """The shader folder of ``site`` at ``dest`` (see :func:`.folder.write_folder`)."""
+    man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta))
+    return site_folder.write_folder(site.code, man, dest, copies, force)
 
 
 def import_json(json_path: str | os.PathLike[str], dest: str | os.PathLike[str], *,
                 media_dir: str | os.PathLike[str] | None = None, force: bool = False,
                 shader_id: str | None = None) -> ImportResult:
     """``shadertoy import``: the site's JSON at ``json_path`` as a shader folder ``dest``."""
-    origin = str(json_path)
+    origin = "<stdin>" if str(json_path) == "-" else str(json_path)
+    site_folder.check_dest(Path(dest), force)
     site = parse_shader(select_shader(read_json(json_path), origin, shader_id), origin)
     mdir = Path(media_dir) if media_dir is not None else None
     if mdir is not None and not mdir.is_dir():
-        raise InputError(f"{mdir}: error: --media must be a directory")
-    _check_dest(Path(os.path.abspath(dest)), force)
+        raise InputError("--media must be a directory", path=mdir)
     copies = resolve_media(site, mdir, origin)
     folder = write_folder(site, Path(dest), copies, force)
     return ImportResult(folder, tuple(f"{origin}: note: {n}" for n in site.notes))

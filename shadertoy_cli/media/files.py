@@ -1,0 +1,192 @@
+"""Output files on disk: names that fit, temporary files renamed into place, advisory locks.
+
+- A name is checked against the file system's limit (``NAME_MAX``, 255 bytes on Linux) before
+  anything is rendered, and a temporary name beside it always fits, however long the name.
+- :class:`AtomicFile` is a temporary file beside its destination that becomes the destination
+  only on :meth:`~AtomicFile.commit` (:func:`shadertoy_cli.media.output.atomic_path` is the
+  context-manager form). A destination that exists and is not a regular file (a character
+  device, a FIFO, a socket) is refused: renaming onto it would replace ``/dev/null`` with a file.
+- :func:`output_lock` holds an advisory lock (``flock``) on ``.<name>.lock`` beside an output
+  while it is written, so two renders to the same output (a frame-sequence pattern above all)
+  cannot interleave: the second is refused with the first one's process id.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import hashlib
+import os
+import stat
+import sys
+import tempfile
+from pathlib import Path
+from typing import Iterator
+
+from shadertoy_cli.errors import OutputError
+
+#: the longest file name, in bytes, where the file system does not say (Linux, macOS: 255)
+NAME_MAX = 255
+#: characters ``tempfile`` adds to a prefix
+_RANDOM = 8
+
+
+def name_max(folder: str | os.PathLike[str]) -> int:
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return NAME_MAX
+
+
+def parent_of(dest: str | os.PathLike[str]) -> Path:
+    parent = Path(dest).parent
+    return parent if str(parent) else Path(".")
+
+
+def check_name(dest: str | os.PathLike[str]) -> None:
+    """Refuse a file name longer than its file system allows, in one line."""
+    name = os.fsencode(Path(dest).name)
+    limit = name_max(parent_of(dest)) if parent_of(dest).is_dir() else NAME_MAX
+    if len(name) > limit:
+        raise OutputError(f"cannot write: the file name is {len(name)} bytes long; the file "
+                          f"system allows at most {limit}", path=dest)
+
+
+def temp_prefix(name: str, suffix: str = "", limit: int = NAME_MAX) -> str:
+    """A prefix for a temporary file beside ``name``: ``.<name>.``, with ``name`` cut short
+    enough that the prefix, ``tempfile``'s random characters and ``suffix`` fit in ``limit``
+    bytes."""
+    room = limit - _RANDOM - len(os.fsencode(suffix)) - 2
+    raw = os.fsencode(name)
+    if len(raw) > room:
+        digest = hashlib.sha1(raw).hexdigest()[:8]
+        raw = raw[:max(0, room - 9)] + b"~" + digest.encode()
+    return "." + os.fsdecode(raw) + "."
+
+
+def check_replaceable(dest: str | os.PathLike[str]) -> None:
+    """Refuse a destination that exists and is not a regular file (or a symlink to one)."""
+    try:
+        st = os.stat(dest)
+    except FileNotFoundError:
+        return
+    except OSError as e:
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise OutputError("cannot write: is a directory", path=dest)
+    if not stat.S_ISREG(st.st_mode):
+        from shadertoy_cli.media.reading import kind_of
+
+        raise OutputError(f"cannot write: is {kind_of(st.st_mode)}, not a regular file; "
+                          "refusing to replace it (-o - writes to standard output)", path=dest)
+
+
+def _umask_mode(mode: int) -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return mode & ~umask
+
+
+class AtomicFile:
+    """A temporary file beside ``dest`` (``path``) that :meth:`commit` renames onto ``dest``
+    and :meth:`discard` removes; ``dest`` is untouched until the commit."""
+
+    def __init__(self, dest: str | os.PathLike[str]):
+        self.dest = Path(dest)
+        parent = parent_of(dest)
+        if not parent.is_dir():
+            raise OutputError(f"cannot write: directory {parent} does not exist", path=dest)
+        check_name(dest)
+        check_replaceable(dest)
+        suffix = f".tmp{self.dest.suffix}"  # the extension last: writers choose the format by it
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=temp_prefix(self.dest.name, suffix,
+                                                          name_max(parent)),
+                                       suffix=suffix, dir=parent)
+        except OSError as e:
+            raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
+        os.close(fd)
+        self.path = tmp
+        os.chmod(tmp, _umask_mode(0o666))  # mkstemp makes 0600; a written file gets the usual mode
+        self.done = False
+
+    def commit(self) -> None:
+        """Rename the temporary file onto the destination."""
+        try:
+            check_replaceable(self.dest)
+            os.replace(self.path, self.dest)
+        except OSError as e:
+            self.discard()
+            raise OutputError(f"cannot write: {e.strerror or e}", path=self.dest) from None
+        except OutputError:
+            self.discard()
+            raise
+        self.done = True
+
+    def discard(self) -> None:
+        """Remove the temporary file (the destination stays as it was)."""
+        self.done = True
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(self.path)
+
+
+def _lock_path(dest: str | os.PathLike[str]) -> Path:
+    parent = parent_of(dest)
+    name = Path(dest).name
+    lock = f".{name}.lock"
+    if len(os.fsencode(lock)) > name_max(parent):
+        lock = f".{hashlib.sha1(os.fsencode(name)).hexdigest()}.lock"
+    return parent / lock
+
+
+@contextlib.contextmanager
+def output_lock(dest: str | os.PathLike[str]) -> Iterator[None]:
+    """Hold the advisory lock of the output ``dest`` (a file or a frame-sequence pattern) while
+    the block runs; OutputError at once when another process holds it."""
+    if sys.platform == "win32":  # pragma: no cover - no flock
+        yield
+        return
+    import fcntl
+
+    lock = _lock_path(dest)
+    for _ in range(10):
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
+        except OSError as e:
+            raise OutputError(f"cannot lock the output ({lock}): {e.strerror or e}",
+                              path=dest) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            try:
+                pid = os.read(fd, 32).decode("ascii", "replace").strip()
+            except OSError:
+                pid = ""
+            os.close(fd)
+            who = f" (process {pid})" if pid.isdigit() else ""
+            raise OutputError(f"another render{who} is writing this output; wait for it to "
+                              "finish or choose another -o", path=dest) from None
+        except OSError as e:  # a file system without locks: go on unlocked
+            os.close(fd)
+            if e.errno in (errno.ENOLCK, errno.EOPNOTSUPP):
+                yield
+                return
+            raise OutputError(f"cannot lock the output ({lock}): {e.strerror or e}",
+                              path=dest) from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(lock).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)  # the holder removed it as we opened it: take the new one
+    else:  # pragma: no cover - ten races in a row
+        raise OutputError(f"cannot lock the output ({lock})", path=dest)
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(lock)
+        os.close(fd)

@@ -1,0 +1,226 @@
+"""Inputs read within bounds (issue 12, items 2 and 4): regular files only, never blocking,
+exactly the bytes a header announces, decoded sizes capped (``$SHADERTOY_MAX_INPUT_BYTES``,
+set low here so no test needs gigabytes), textures that stay inside their shader folder, and
+one line of ours for a corrupt image."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from shadertoy_cli.cli import cli
+from shadertoy_cli.errors import InputError
+from shadertoy_cli.media import reading
+from shadertoy_cli.media.output import read_image, write_still
+from shadertoy_cli.media.textures import read_volume, write_volume
+from shadertoy_cli.shader import load_shader
+
+SAMPLE = "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, vec2(0.5)); }\n"
+SAMPLE3D = "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, vec3(0.5)); }\n"
+
+
+def run(*args: str):
+    return CliRunner().invoke(cli, list(args))
+
+
+def folder(tmp_path: Path, toml: str, code: str = SAMPLE) -> Path:
+    d = tmp_path / "s"
+    d.mkdir(exist_ok=True)
+    (d / "image.glsl").write_text(code)
+    (d / "shadertoy.toml").write_text(textwrap.dedent(toml))
+    return d
+
+
+def shadertoy(*args: str, env: dict[str, str] | None = None, timeout: float = 120):
+    """The real command in a fresh process (its own GL worker, its own environment)."""
+    return subprocess.run([sys.executable, "-m", "shadertoy_cli", *args], capture_output=True,
+                          text=True, timeout=timeout, env={**os.environ, **(env or {})})
+
+
+# --- the reader -----------------------------------------------------------------------------
+
+def test_sizes_parse_in_binary_units(monkeypatch):
+    assert [reading.parse_size(s) for s in ("4096", "64K", "64M", "2G", "1g", "3MiB")] == [
+        4096, 64 << 10, 64 << 20, 2 << 30, 1 << 30, 3 << 20]
+    monkeypatch.delenv(reading.MAX_INPUT_ENV, raising=False)
+    assert reading.max_input_bytes() == 1 << 30
+    monkeypatch.setenv(reading.MAX_INPUT_ENV, "12K")
+    assert reading.max_input_bytes() == 12 << 10
+    monkeypatch.setenv(reading.MAX_INPUT_ENV, "lots")
+    with pytest.raises(Exception, match="is not a size like 64M"):
+        reading.max_input_bytes()
+
+
+@pytest.mark.parametrize("make,kind", [
+    (lambda p: os.mkfifo(p), "a FIFO (named pipe)"),
+    (lambda p: p.mkdir(), "a directory"),
+])
+def test_only_regular_files_are_read_and_nothing_blocks(tmp_path, make, kind):
+    p = tmp_path / "x.bin"
+    make(p)
+    for read in (lambda: read_volume(p), lambda: read_image(p),
+                 lambda: reading.read_regular(p, 100)):
+        with pytest.raises(InputError, match=re.escape(f"{kind}, not a regular file")):
+            read()
+
+
+def test_a_device_is_never_read(tmp_path):
+    """/dev/zero (as a volume it filled 24 GB of memory) is refused by its stat."""
+    with pytest.raises(InputError) as e:
+        read_volume("/dev/zero")
+    assert str(e.value) == ("/dev/zero: error: cannot read volume: a character device, not a "
+                            "regular file")
+
+
+def test_a_volume_must_be_exactly_the_size_its_header_announces(tmp_path):
+    p = tmp_path / "v.bin"
+    write_volume(p, np.arange(8, dtype=np.uint8).reshape(2, 2, 2, 1))
+    assert read_volume(p).reshape(-1).tolist() == list(range(8))
+    with open(p, "r+b") as f:  # a 2x2x2 header on a 3 GB file (sparse: no disk used)
+        f.truncate(3 << 30)
+    with pytest.raises(InputError) as e:
+        read_volume(p)
+    assert str(e.value) == (f"{p}: error: volume file is longer than its header says: its "
+                            f"2x2x2 header announces 8 bytes of voxels, the file holds "
+                            f"{(3 << 30) - 20}")
+    with open(p, "r+b") as f:
+        f.truncate(20 + 7)
+    with pytest.raises(InputError, match="volume file is truncated: its 2x2x2 header announces "
+                                         "8 bytes of voxels, the file holds 7"):
+        read_volume(p)
+
+
+def test_the_decoded_size_cap_is_set_by_the_environment(tmp_path, monkeypatch):
+    p = tmp_path / "v.bin"
+    write_volume(p, np.zeros((16, 16, 16, 1), np.uint8))  # 4 KiB of voxels
+    monkeypatch.setenv(reading.MAX_INPUT_ENV, "4K")
+    assert read_volume(p).shape == (16, 16, 16, 1)
+    monkeypatch.setenv(reading.MAX_INPUT_ENV, "4095")
+    with pytest.raises(InputError) as e:
+        read_volume(p)
+    assert str(e.value) == (f"{p}: error: a 16x16x16 volume of 1 channels decodes to 4096 "
+                            "bytes, over the 4095 bytes an input may take (set "
+                            "$SHADERTOY_MAX_INPUT_BYTES to allow more)")
+    img = tmp_path / "t.png"
+    write_still(img, np.zeros((32, 32, 4), np.uint8))  # 4 KiB decoded
+    monkeypatch.setenv(reading.MAX_INPUT_ENV, "4K")
+    assert read_image(img).shape == (32, 32, 4)
+    monkeypatch.setenv(reading.MAX_INPUT_ENV, "4000")
+    with pytest.raises(InputError, match="a 32x32 image of 4 channels decodes to 4096 bytes, "
+                                         "over the 4000 bytes an input may take"):
+        read_image(img)
+
+
+# --- corrupt images: one line of ours ---------------------------------------------------------
+
+def _png(tmp_path: Path) -> bytes:
+    p = tmp_path / "good.png"
+    rng = np.random.default_rng(1)
+    write_still(p, rng.integers(0, 256, (64, 64, 4), dtype=np.uint8))
+    return p.read_bytes()
+
+
+@pytest.mark.parametrize("cut", ["truncated", "garbage", "bad chunk", "huge header"])
+def test_a_corrupt_texture_is_one_line_naming_the_file(tmp_path, cut):
+    good = _png(tmp_path)
+    if cut == "truncated":
+        data = good[:len(good) // 2]
+    elif cut == "garbage":
+        data = b"hello" * 20
+    elif cut == "bad chunk":
+        data = good[:37] + b"xxxx" + good[41:]
+    else:  # an IHDR claiming 60000x60000 pixels
+        import struct
+        import zlib
+        ihdr = b"IHDR" + struct.pack(">IIBBBBB", 60000, 60000, 8, 6, 0, 0, 0)
+        data = (b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + ihdr
+                + struct.pack(">I", zlib.crc32(ihdr)) + b"\0\0\0\0IEND\xaeB`\x82")
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "t.png" }\n')
+    (d / "t.png").write_bytes(data)
+    p = shadertoy("render", str(d), "-o", str(tmp_path / "x.png"), "--size", "4x4")
+    assert p.returncode == 1
+    lines = p.stderr.splitlines()
+    assert len(lines) == 1, p.stderr  # libpng's own "libpng error: ..." line is caught
+    assert lines[0].startswith(f"{d / 't.png'}: error: ")
+    assert "Traceback" not in p.stderr and not (tmp_path / "x.png").exists()
+
+
+# --- textures stay inside the shader folder ---------------------------------------------------
+
+def test_a_texture_symlinked_out_of_the_folder_is_refused(tmp_path):
+    secret = tmp_path / "secret.png"
+    write_still(secret, np.full((2, 2, 4), 200, np.uint8))
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "media/t.png" }\n')
+    (d / "media").mkdir()
+    (d / "media" / "t.png").symlink_to(secret)
+    r = run("render", str(d), "-o", str(tmp_path / "x.png"), "--size", "2x2")
+    assert (r.exit_code, r.output) == (1, (
+        f"{d / 'shadertoy.toml'}:2: error: path 'media/t.png' leads (through a symlink) to "
+        f"{secret}, outside the shader folder; copy the file into the folder\n"))
+    r = run("lint", str(d))  # lint loads the same folder and says the same
+    assert r.exit_code == 1 and "outside the shader folder" in r.stdout
+
+
+def test_a_symlinked_media_folder_leading_out_is_refused_too(tmp_path):
+    (tmp_path / "shared").mkdir()
+    write_still(tmp_path / "shared" / "t.png", np.full((2, 2, 4), 200, np.uint8))
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "media/t.png" }\n')
+    (d / "media").symlink_to(tmp_path / "shared")
+    with pytest.raises(InputError, match="outside the shader folder"):
+        load_shader(d)
+
+
+def test_a_symlink_inside_the_folder_is_followed(tmp_path):
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "alias.png", filter = "nearest" }\n')
+    write_still(d / "real.png", np.full((2, 2, 4), (200, 100, 50, 255), np.uint8))
+    (d / "alias.png").symlink_to(d / "real.png")
+    r = run("render", str(d), "-o", str(tmp_path / "x.png"), "--size", "1x1")
+    assert r.exit_code == 0, r.output
+    assert tuple(read_image(tmp_path / "x.png")[0, 0]) == (200, 100, 50, 255)
+
+
+# --- FIFOs as inputs never block a render -----------------------------------------------------
+
+@pytest.mark.parametrize("kind", ["texture", "volume"])
+def test_a_fifo_texture_or_volume_is_refused_at_once(tmp_path, kind):
+    d = folder(tmp_path, f'[image]\niChannel0 = {{ {kind} = "in.bin" }}\n',
+               SAMPLE3D if kind == "volume" else SAMPLE)
+    os.mkfifo(d / "in.bin")
+    p = shadertoy("render", str(d), "-o", str(tmp_path / "x.png"), "--size", "2x2",
+                  "--compile-timeout", "30", timeout=60)
+    assert p.returncode == 1
+    assert p.stderr == (f"{d / 'in.bin'}: error: cannot read {'volume' if kind == 'volume' else 'image'}: "
+                        "a FIFO (named pipe), not a regular file\n")
+
+
+def test_a_fifo_stand_in_is_refused_before_rendering(tmp_path):
+    d = folder(tmp_path, '[image]\niChannel0 = { media = "webcam" }\n')
+    os.mkfifo(tmp_path / "cam.png")
+    r = run("render", str(d), "-o", str(tmp_path / "x.png"), "--size", "2x2", "--stand-in",
+            str(tmp_path / "cam.png"))
+    assert (r.exit_code, r.output) == (1, f"{tmp_path / 'cam.png'}: error: cannot read the "
+                                          "--stand-in image: a FIFO (named pipe), not a regular "
+                                          "file\n")
+
+
+def test_a_render_honours_the_cap_from_the_environment(tmp_path):
+    d = folder(tmp_path, '[image]\niChannel0 = { volume = "v.bin" }\n', SAMPLE3D)
+    write_volume(d / "v.bin", np.zeros((8, 8, 8, 4), np.uint8))  # 2 KiB
+    out = tmp_path / "x.png"
+    p = shadertoy("render", str(d), "-o", str(out), "--size", "2x2",
+                  env={reading.MAX_INPUT_ENV: "1K"})
+    assert p.returncode == 1 and p.stderr == (
+        f"{d / 'v.bin'}: error: a 8x8x8 volume of 4 channels decodes to 2048 bytes, over the "
+        "1 KiB an input may take (set $SHADERTOY_MAX_INPUT_BYTES to allow more)\n")
+    assert not out.exists()
+    p = shadertoy("render", str(d), "-o", str(out), "--size", "2x2",
+                  env={reading.MAX_INPUT_ENV: "2K"})
+    assert p.returncode == 0, p.stderr
