@@ -7,8 +7,11 @@ inputs always give the same picture.
 from __future__ import annotations
 
 import datetime as _dt
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
+
+from shadertoy_cli.errors import UsageError
 
 #: iDate used when none is given: a fixed instant, so renders are reproducible.
 DEFAULT_DATE = _dt.datetime(2025, 1, 1, 12, 0, 0)
@@ -17,6 +20,16 @@ DEFAULT_FPS = 60.0
 SAMPLE_RATE = 44100
 #: The largest render width or height, in pixels.
 MAX_SIZE = 16384
+#: The most frames one render draws: an animation's frames, or the history a shader with
+#: buffers simulates from frame 0 to reach the frame asked for.
+MAX_FRAMES = 100_000
+#: iFrame is a GLSL int: 32 bits, signed.
+MAX_IFRAME = 2**31 - 1
+#: The largest finite float32: a uniform holds no more (``1e308`` would arrive as infinity).
+FLOAT32_MAX = 3.4028234663852886e38
+#: Frame rates a render takes (iFrameRate, iTimeDelta = 1/fps).
+MIN_FPS = 0.001
+MAX_FPS = 1000.0
 
 
 def date_uniform(when: _dt.datetime) -> tuple[float, float, float, float]:
@@ -29,6 +42,9 @@ def mouse_uniform(values: Sequence[float]) -> tuple[float, float, float, float]:
     """iMouse from ``(x, y)``, the button held at x, y after a click there on an earlier frame
     (the site's signs make that ``(x, y, x, -y)``), or from the four raw values."""
     v = [float(x) for x in values]
+    if not all(math.isfinite(x) and abs(x) <= FLOAT32_MAX for x in v):
+        raise ValueError("iMouse values must be finite numbers (at most 3.4e38 in size, as a "
+                         "float uniform holds)")
     if len(v) == 2:
         return (v[0], v[1], v[0], -v[1])
     if len(v) == 4:
@@ -80,6 +96,28 @@ def timeline(
     return [
         FrameInputs(time=start + i / fps, frame=first + i, fps=fps, **kw) for i in range(count)
     ]
+
+
+def check_number(name: str, value: float, *, minimum: float = 0.0,
+                 maximum: float | None = None, open_min: bool = False) -> float:
+    """``value`` of the option ``name`` as a float: finite and within ``minimum`` (excluded
+    with ``open_min``) and ``maximum``; UsageError (exit 2) otherwise."""
+    v = float(value)
+    low = v <= minimum if open_min else v < minimum
+    if not math.isfinite(v) or low or (maximum is not None and v > maximum):
+        rng = f"{'more than' if open_min else 'at least'} {minimum:g}"
+        if maximum is not None:
+            rng += f" and at most {maximum:g}"
+        raise UsageError(f"{name} must be a finite number {rng}, got {v:g}")
+    return v
+
+
+def check_iframe(frame: float, what: str) -> int:
+    """An iFrame as the int it must be: refused (UsageError) beyond 32 bits."""
+    if not math.isfinite(frame) or abs(frame) > MAX_IFRAME:
+        raise UsageError(f"{what} gives iFrame {frame:.0f}, beyond what a GLSL int holds "
+                         f"({MAX_IFRAME})")
+    return int(frame)
 
 
 def frame_count(duration: float, fps: float) -> int:

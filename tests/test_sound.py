@@ -94,4 +94,4 @@ def test_wav_options(tmp_path):
     no_sound.write_text("void mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n")
     r = CliRunner().invoke(cli, ["render", str(no_sound), "-o", str(tmp_path / "x.wav")])
     assert r.exit_code == 1 and r.output.strip() == (
-        f"{no_sound}: error: shader has no Sound pass (sound.glsl)")
+        f"{no_sound}: error: has no Sound pass (sound.glsl), so there is no sound to write")

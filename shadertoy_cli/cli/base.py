@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+import math
 from typing import Any, Callable
 
 import click
@@ -54,8 +55,14 @@ class MouseType(click.ParamType):
         if isinstance(value, tuple):
             return value
         try:
-            return mouse_uniform([float(x) for x in str(value).split(",")])
+            values = [float(x) for x in str(value).split(",")]
         except ValueError:
+            self.fail(f"{value!r} is not X,Y or X,Y,CX,CY", param, ctx)
+        try:
+            return mouse_uniform(values)
+        except ValueError as e:
+            if len(values) in (2, 4):
+                self.fail(f"{value!r}: {e}", param, ctx)
             self.fail(f"{value!r} is not X,Y or X,Y,CX,CY", param, ctx)
 
 
@@ -71,13 +78,25 @@ class DateType(click.ParamType):
             self.fail(f"{value!r} is not a date like 2025-01-01T12:00:00", param, ctx)
 
 
-def positive(name: str, allow_zero: bool = False) -> Callable[[Any, Any, Any], Any]:
+def positive(name: str, allow_zero: bool = False,
+             maximum: float | None = None) -> Callable[[Any, Any, Any], Any]:
+    """A callback refusing a value that is not finite, below 0 (or 0 unless ``allow_zero``),
+    or over ``maximum``: nan, inf and 1e308 are never a time, a rate or a count."""
+
+    def show(v: float) -> str:
+        return str(v) if isinstance(v, int) else f"{v:g}"
+
     def check(ctx: Any, param: Any, value: Any) -> Any:
         if value is None:
             return value
+        if isinstance(value, float) and not math.isfinite(value):
+            raise click.BadParameter(f"{name} must be a finite number, got {value:g}")
         if value < 0 or (value == 0 and not allow_zero):
             raise click.BadParameter(f"{name} must be {'>= 0' if allow_zero else '> 0'}, "
-                                     f"got {value:g}")
+                                     f"got {show(value)}")
+        if maximum is not None and value > maximum:
+            raise click.BadParameter(f"{name} must be at most {show(maximum)}, "
+                                     f"got {show(value)}")
         return value
 
     return check

@@ -8,7 +8,9 @@ from typing import Any
 import click
 
 from shadertoy_cli.cli.base import CONTEXT_SETTINGS, DateType, MouseType, SizeType, positive
-from shadertoy_cli.frame import DEFAULT_DATE
+from shadertoy_cli.frame import DEFAULT_DATE, MAX_FPS, MAX_FRAMES, MAX_IFRAME, MIN_FPS
+from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
+                                         MIN_GIF_FPS)
 
 
 # --- render ---------------------------------------------------------------------------------
@@ -21,28 +23,35 @@ from shadertoy_cli.frame import DEFAULT_DATE
 @click.option("--size", type=SizeType(), help="Render size, e.g. 640x360 (default: the "
               "chapter's size, else 640x360).")
 @click.option("--time", "time_", type=float, callback=positive("--time", True),
-              help="iTime of a still (implies iFrame = round(T*fps)).")
-@click.option("--frame", type=int, callback=positive("--frame", True),
-              help="iFrame of a still (implies iTime = N/fps).")
-@click.option("--fps", type=float, callback=positive("--fps"),
+              help="iTime of a still (implies iFrame = round(T*fps), which must fit a 32-bit "
+                   "int).")
+@click.option("--frame", type=int, callback=positive("--frame", True, MAX_IFRAME),
+              help=f"iFrame of a still, 0..{MAX_IFRAME} (implies iTime = N/fps). A shader "
+                   f"with buffers is simulated from frame 0: at most {MAX_FRAMES} frames.")
+@click.option("--fps", type=float, callback=positive("--fps", maximum=MAX_FPS),
               help="Frames per second: iFrameRate, iTimeDelta = 1/fps, and the GIF's speed "
-                   "(default 60 for stills, the chapter's GIF fps or 30 for animations).")
+                   "(default 60 for stills, the chapter's GIF fps or 30 for animations; "
+                   f"{MIN_FPS:g}..{MAX_FPS:g}; a GIF takes {MIN_GIF_FPS:.4f}..{MAX_GIF_FPS:g}, "
+                   "as its delays are whole centiseconds).")
 @click.option("--start", type=float, callback=positive("--start", True),
               help="iTime of an animation's first frame (default 0).")
 @click.option("--duration", type=float, callback=positive("--duration"),
               help="Seconds of animation (default: the chapter's GIF duration, else 3), or of "
-                   "sound for .wav (default 60, as the site's export).")
-@click.option("--frames", "nframes", type=int, callback=positive("--frames"),
-              help="Number of frames of animation (instead of --duration).")
+                   f"sound for .wav (default 60, as the site's export; at most "
+                   f"{MAX_WAV_DURATION:g}).")
+@click.option("--frames", "nframes", type=int, callback=positive("--frames",
+                                                                  maximum=MAX_FRAMES),
+              help=f"Number of frames of animation (instead of --duration; at most "
+                   f"{MAX_FRAMES}).")
 @click.option("--mouse", type=MouseType(), help="iMouse: X,Y (button held there) or the raw "
               "four values X,Y,CX,CY with the site's signs.")
 @click.option("--date", type=DateType(), help=f"iDate at iTime 0 (default "
               f"{DEFAULT_DATE.isoformat()}, fixed so renders are reproducible).")
 @click.option("--timeout", type=float, default=60.0, show_default=True,
-              callback=positive("--timeout"),
+              callback=positive("--timeout", maximum=MAX_TIMEOUT),
               help="Seconds the GL work of one frame may take before the render is stopped.")
 @click.option("--compile-timeout", type=float, default=60.0, show_default=True,
-              callback=positive("--compile-timeout"),
+              callback=positive("--compile-timeout", maximum=MAX_TIMEOUT),
               help="Seconds making the GL context and compiling every pass may take.")
 @click.option("--stand-in", type=click.Path(exists=True, dir_okay=False),
               help="An image bound in place of inputs that cannot exist offline (webcam, mic, "

@@ -7,27 +7,36 @@ through a callback.
 from __future__ import annotations
 
 import datetime as dt
+import os
+import re
 import shutil
 import subprocess
 from dataclasses import dataclass
-from typing import BinaryIO, Callable
+from pathlib import Path
+from typing import BinaryIO, Callable, Iterator
+
+import numpy as np
 
 from shadertoy_cli import __version__
 
-from shadertoy_cli.media import output
+from shadertoy_cli.media import files, output, reading
 
 from shadertoy_cli.media import wav as sound
-from shadertoy_cli.errors import UsageError
-from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
-                                 single_frame, timeline)
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
-                                  render_sound_blocks)
+from shadertoy_cli.errors import InputError, OutputError, UsageError
+from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
+                                 MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
+                                 frame_count, mouse_uniform, single_frame, timeline)
+from shadertoy_cli.manifest import MANIFEST_NAME
+from shadertoy_cli.passes import InputKind
+from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
+                                         MIN_GIF_FPS)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
+                                      needs_history, plan_frames, render_sound_blocks)
 from shadertoy_cli.shader import Shader, load_shader
 
 DEFAULT_SIZE = (640, 360)
 DEFAULT_GIF_FPS = 30.0
 DEFAULT_DURATION = 3.0
-MAX_GIF_FPS = 50.0
 
 
 @dataclass(frozen=True)
@@ -62,19 +71,68 @@ class ResolvedJob:
     duration: float = 0.0  # audio only
 
 
+def _check_options(job: RenderJob) -> None:
+    """Every number of the job finite and in range (UsageError, exit 2), before anything is
+    loaded."""
+    for name, value, kw in (
+            ("--time", job.time, {}), ("--start", job.start, {}),
+            ("--fps", job.fps, {"minimum": MIN_FPS, "maximum": MAX_FPS}),
+            ("--duration", job.duration, {"open_min": True}),
+            ("--timeout", job.timeout, {"open_min": True, "maximum": MAX_TIMEOUT}),
+            ("--compile-timeout", job.compile_timeout, {"open_min": True,
+                                                        "maximum": MAX_TIMEOUT})):
+        if value is not None:
+            check_number(name, value, **kw)
+    if job.frame is not None and not 0 <= job.frame <= MAX_IFRAME:
+        raise UsageError(f"--frame must be from 0 to {MAX_IFRAME} (iFrame is a 32-bit int), "
+                         f"got {job.frame}")
+    if job.frames is not None and not 1 <= job.frames <= MAX_FRAMES:
+        raise UsageError(f"--frames must be from 1 to {MAX_FRAMES}, got {job.frames}")
+    if job.mouse is not None:
+        try:
+            mouse_uniform(job.mouse)
+        except ValueError as e:
+            raise UsageError(f"--mouse: {e}") from None
+
+
+def check_history(shader: Shader, frames: list[FrameInputs], stateful: bool) -> None:
+    """A shader with buffers is simulated from frame 0: refuse a frame whose history would be
+    over :data:`MAX_FRAMES` frames, before any of it is planned."""
+    if not stateful or not frames:
+        return
+    last = max(f.frame for f in frames)
+    if last >= MAX_FRAMES:
+        t = max(frames, key=lambda f: f.frame)
+        raise UsageError(f"frame {last} (iTime {t.time:g} s at {t.fps:g} fps) of a shader with "
+                         f"buffers needs {last + 1} frames simulated from frame 0; at most "
+                         f"{MAX_FRAMES} (iTime {(MAX_FRAMES - 1) / t.fps:g} s at this fps)",
+                         path=shader.path)
+
+
 def resolve(job: RenderJob) -> ResolvedJob:
     """Fill in defaults (from the folder's chapter.toml, when it has one) and check the options
     fit."""
-    shader = load_shader(job.shader)
-    chapter = shader.chapter  # however the folder was named: number, slug or path
+    _check_options(job)
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
+    shader = load_shader(job.shader)
+    chapter = shader.chapter  # however the folder was named: number, slug or path
     if spec.kind == "wav":
         if job.frames is not None or job.time is not None or job.frame is not None:
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
                              "--time/--frame/--frames")
-        return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
-                           job.duration or sound.DEFAULT_DURATION)
+        if "Sound" not in shader.passes:
+            raise InputError("has no Sound pass (sound.glsl), so there is no sound to write",
+                             path=shader.path)
+        duration = job.duration or sound.DEFAULT_DURATION
+        check_number("--duration", duration, open_min=True, maximum=MAX_WAV_DURATION)
+        if sound.blocks_for(duration)[1] < 1:
+            raise UsageError(f"--duration {duration:g} s is less than one sample at "
+                             f"{SAMPLE_RATE} Hz")
+        return ResolvedJob(shader, spec, (0, 0), [], [], 0.0, duration)
+    if "Image" not in shader.passes:
+        raise InputError("has no Image pass (image.glsl), so there is no picture to write; "
+                         "render its Sound pass to a .wav", path=shader.path)
     multi = spec.multi_frame or animated_stdout
     size = job.size or (chapter.size if chapter else None) or DEFAULT_SIZE
     extra = {"mouse": job.mouse or (0.0, 0.0, 0.0, 0.0), "date": job.date or DEFAULT_DATE}
@@ -88,13 +146,23 @@ def resolve(job: RenderJob) -> ResolvedJob:
             raise UsageError(f"--fps {fps:g} is too fast for a GIF: its delays are whole "
                              "centiseconds and browsers play delays under 20 ms at 100 ms; use "
                              f"--fps {MAX_GIF_FPS:g} or less, or a PNG sequence")
+        if spec.kind == "gif" and fps < MIN_GIF_FPS:
+            raise UsageError(f"--fps {fps:g} is too slow for a GIF: a GIF shows one frame for "
+                             f"at most 655.35 s; use --fps {MIN_GIF_FPS:.4f} or more")
         if job.frames is not None:
             count = job.frames
         else:
-            count = frame_count(job.duration or float(gif.get("duration", DEFAULT_DURATION)), fps)
-        if count > 100_000:
-            raise UsageError(f"{count} frames is too many (at most 100000)")
-        frames = timeline(start=job.start or 0.0, count=count, fps=fps, **extra)
+            seconds = check_number("--duration", job.duration or float(
+                gif.get("duration", DEFAULT_DURATION)), open_min=True)
+            if seconds * fps >= MAX_FRAMES + 0.5:
+                raise UsageError(f"{seconds:g} s at {fps:g} fps is {seconds * fps:.0f} frames; "
+                                 f"an animation has at most {MAX_FRAMES}")
+            count = frame_count(seconds, fps)
+        if count > MAX_FRAMES:
+            raise UsageError(f"{count} frames is too many (at most {MAX_FRAMES})")
+        start = job.start or 0.0
+        check_iframe(round(start * fps) + count - 1, f"--start {start:g} at {fps:g} fps")
+        frames = timeline(start=start, count=count, fps=fps, **extra)
     else:
         if job.duration is not None or job.frames is not None or job.start is not None:
             raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
@@ -103,52 +171,181 @@ def resolve(job: RenderJob) -> ResolvedJob:
         t = job.time
         if t is None and job.frame is None:
             t = (chapter.still_time if chapter else None) or 0.0
+        if t is not None:
+            check_iframe(round(t * fps), f"--time {t:g} at {fps:g} fps")
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
+    check_history(shader, frames, needs_history(shader))
     # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
     frames, emit = plan_frames(shader, frames)
     return ResolvedJob(shader, spec, size, frames, emit, fps)
 
 
+def shader_inputs(shader: Shader) -> list[str]:
+    """Every file the render of ``shader`` reads: its pass files, manifests and media."""
+    paths = [p.path for p in shader.passes.values()]
+    if shader.manifest is not None:
+        paths.append(os.path.join(shader.path, MANIFEST_NAME))
+    if shader.chapter is not None:
+        paths.append(str(shader.chapter.path))
+    for p in shader.passes.values():
+        for ch in p.channels:
+            if ch is None or ch.kind not in (InputKind.TEXTURE, InputKind.CUBEMAP,
+                                             InputKind.VOLUME):
+                continue
+            if os.path.isdir(ch.source):
+                paths += [str(f) for f in sorted(Path(ch.source).iterdir())]
+            else:
+                paths.append(ch.source)
+    return paths
+
+
+def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
+    """Refuse an output that would overwrite one of the render's own inputs (``-o s.png``
+    where s.png is the shader, a texture it reads, or the --stand-in image)."""
+    spec = r.spec
+    if spec.kind == "stdout":
+        return
+    inputs = shader_inputs(r.shader) + ([job.stand_in] if job.stand_in else [])
+    real = {os.path.realpath(p): p for p in inputs if os.path.exists(p)}
+    if spec.kind == "sequence":
+        head, name = os.path.split(spec.target)
+        folder = os.path.realpath(head or ".")
+        parts = re.split(r"(%0?\d*d)", name.replace("%%", "\0"))
+        rx = "".join(r"\d+" if output._FIELD_RE.fullmatch(x) else
+                     re.escape(x.replace("\0", "%")) for x in parts)
+        clash = next((p for rp, p in real.items() if os.path.dirname(rp) == folder
+                      and re.fullmatch(rx, os.path.basename(rp))), None)
+    else:
+        clash = real.get(os.path.realpath(spec.target))
+    if clash is not None:
+        raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render reads; "
+                         "choose another output")
+
+
+def _stdout_write(stdout: BinaryIO, data: bytes | memoryview) -> None:
+    try:
+        stdout.write(data)
+    except OSError as e:
+        _silence_stdout(stdout)
+        if isinstance(e, BrokenPipeError):
+            raise OutputError("cannot write to standard output: the reader closed the pipe"
+                              ) from None
+        raise OutputError(f"cannot write to standard output: {e.strerror or e}") from None
+
+
+def _silence_stdout(stdout: BinaryIO) -> None:
+    """After a failed write to stdout, point it at /dev/null so that Python's own flush at exit
+    does not fail a second time with a traceback."""
+    try:
+        fd = stdout.fileno()
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, fd)
+        os.close(null)
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
                stdout: BinaryIO | None = None) -> list[str]:
-    """Render ``job``; returns the paths written (empty for stdout)."""
+    """Render ``job``; returns the paths written (empty for stdout).
+
+    ``progress(done, total)`` is called once with 0 before the first frame, then after each."""
     r = resolve(job)
     spec = r.spec
+    if spec.kind == "stdout":
+        assert stdout is not None
+        if _isatty(stdout):
+            raise UsageError("-o - would write binary image data to the terminal; redirect it "
+                             "to a file (> out.png) or pipe it (| ffmpeg ...)")
     output.check_target(spec)
+    _check_not_an_input(job, r)
+    if job.stand_in is not None:
+        reading.stat_regular(job.stand_in, "the --stand-in image")
+    if spec.kind == "stdout":
+        _render_to_stdout(job, r, stdout, progress)  # type: ignore[arg-type]
+        return []
+    with files.output_lock(spec.target):
+        return _render_to_files(job, r, progress)
+
+
+def _isatty(stream: BinaryIO) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+#: the longest wait ``select.poll`` takes, in seconds (its timeout is an int of milliseconds)
+_MAX_WAIT_S = 2_000_000.0
+
+
+def _frame_timeout(job: RenderJob, r: ResolvedJob) -> float:
+    """The per-frame timeout handed to :func:`iter_frames`, which waits ``timeout`` times the
+    frames drawn silently before an emitted one: kept so that wait fits ``poll`` (a history of
+    36,000 frames at 60 s each would overflow it). TODO(protocol): the worker protocol should
+    bound its own waits; then this goes."""
+    run = longest = 0
+    for e in r.emit:
+        run += 1
+        if e:
+            longest, run = max(longest, run), 0
+    return min(job.timeout, _MAX_WAIT_S / max(1, longest))
+
+
+def _frames(job: RenderJob, r: ResolvedJob) -> Iterator[np.ndarray]:
+    return iter_frames(r.shader, r.size, r.frames, float_output=r.spec.wants_float,
+                       zero_init=job.zero_init, timeout=_frame_timeout(job, r),
+                       compile_timeout=job.compile_timeout, emit=r.emit, stand_in=job.stand_in)
+
+
+def _render_to_stdout(job: RenderJob, r: ResolvedJob, stdout: BinaryIO,
+                      progress: Callable[[int, int], None] | None) -> None:
+    total = sum(r.emit)
+    if progress:
+        progress(0, total)
+    for i, arr in enumerate(_frames(job, r), 1):
+        if r.spec.ext == ".png":
+            _stdout_write(stdout, output.png_bytes(arr))
+        else:
+            data = arr if arr.dtype == np.uint8 else output.to_rgba8(arr)
+            _stdout_write(stdout, memoryview(np.ascontiguousarray(data)).cast("B"))
+        if progress:
+            progress(i, total)
+    try:
+        stdout.flush()
+    except OSError as e:
+        _silence_stdout(stdout)
+        raise OutputError(f"cannot write to standard output: {e.strerror or e}") from None
+
+
+def _render_to_files(job: RenderJob, r: ResolvedJob,
+                     progress: Callable[[int, int], None] | None) -> list[str]:
+    spec = r.spec
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
                         samples)
         return [spec.target]
-    frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
-                              zero_init=job.zero_init, timeout=job.timeout,
-                              compile_timeout=job.compile_timeout, emit=r.emit,
-                              stand_in=job.stand_in)
     total = sum(r.emit)
+    if progress:
+        progress(0, total)
     written: list[str] = []
     if spec.kind in ("gif", "sequence"):
         writer = (output.GifWriter(spec.target, r.fps) if spec.kind == "gif"
                   else output.SequenceWriter(spec.target))
         with writer:  # each frame is encoded while the next is drawn
-            for i, arr in enumerate(frames_iter, 1):
+            for i, arr in enumerate(_frames(job, r), 1):
                 writer.add(arr)
                 if progress:
                     progress(i, total)
         written.extend(writer.written)
-    elif spec.kind == "stdout":
-        assert stdout is not None
-        for i, arr in enumerate(frames_iter, 1):
-            if spec.ext == ".png":
-                stdout.write(output.png_bytes(arr))
-            else:
-                output.write_raw(stdout, arr)
-            if progress:
-                progress(i, total)
-        stdout.flush()
     else:
+        frames_iter = _frames(job, r)
         arr = next(iter(frames_iter))
         for _ in frames_iter:
             pass
+        if progress:
+            progress(total, total)
         output.write_still(spec.target, arr)
         written.append(spec.target)
     return written
