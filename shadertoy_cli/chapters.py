@@ -64,9 +64,9 @@ def read_chapter_toml(path: Path) -> dict[str, Any]:
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as e:
-        raise InputError(f"{path}: error: {e}") from None
+        raise InputError(str(e), path=path) from None
     except OSError as e:
-        raise InputError(f"{path}: error: cannot read: {e.strerror or e}") from None
+        raise InputError(f"cannot read: {e.strerror or e}", path=path) from None
 
 
 def list_chapters(root: Path | None = None) -> list[Chapter]:

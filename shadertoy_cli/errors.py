@@ -12,6 +12,7 @@ needs the place reads the attributes; nothing parses the text back.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 
@@ -43,8 +44,8 @@ class ShadertoyError(Exception):
 
     exit_code = 1
 
-    def __init__(self, message: str, *, path: str | None = None, line: int | None = None,
-                 column: int | None = None, detail: str | None = None):
+    def __init__(self, message: str, *, path: str | os.PathLike[str] | None = None,
+                 line: int | None = None, column: int | None = None, detail: str | None = None):
         self.message = message
         self.path = None if path is None else str(path)
         self.line = line

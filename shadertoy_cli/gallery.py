@@ -24,7 +24,7 @@ def contact_sheet(path: str, *, size: tuple[int, int] = (320, 180), columns: int
 
     chapters = list_chapters()
     if not chapters:
-        raise ShadertoyError("error: no chapters found")
+        raise ShadertoyError("no chapters found")
     w, h = size
     rows = math.ceil(len(chapters) / columns)
     sheet = Image.new("RGB", (columns * (w + GAP) + GAP, rows * (h + LABEL_H + GAP) + GAP), BG)

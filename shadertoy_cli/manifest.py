@@ -84,8 +84,7 @@ class _Reader:
 
     def fail(self, message: str, needle: str | None = None) -> InputError:
         line = _line_of(self.text, needle) if needle else None
-        place = f"{self.path}:{line}" if line else f"{self.path}"
-        return InputError(f"{place}: error: {message}")
+        return InputError(message, path=self.path, line=line or None)
 
     def channel(self, section: str, slot: str, value: Any, folder: Path) -> ChannelInput:
         needle = rf"^\s*{re.escape(slot)}\s*="
@@ -167,8 +166,9 @@ def parse_manifest(text: str, path: Path, folder: Path) -> Manifest:
         m = re.search(r"\(at line (\d+), column (\d+)\)", str(e))
         msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(e))
         if m:
-            raise InputError(f"{path}:{m.group(1)}:{m.group(2)}: error: {msg}") from None
-        raise InputError(f"{path}: error: {msg}") from None
+            raise InputError(msg, path=path, line=int(m.group(1)),
+                             column=int(m.group(2))) from None
+        raise InputError(msg, path=path) from None
     man = Manifest()
     for key, value in data.items():
         if key not in _TOP_KEYS:
@@ -220,7 +220,7 @@ def load_manifest(folder: Path) -> Manifest | None:
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: error: cannot read: {e}") from None
+        raise InputError(f"cannot read: {e}", path=path) from None
     return parse_manifest(text, path, folder)
 
 

@@ -33,7 +33,7 @@ class Shader:
         try:
             return self.passes["Image"]
         except KeyError:
-            raise InputError(f"{self.path}: error: shader has no Image pass") from None
+            raise InputError("shader has no Image pass", path=self.path) from None
 
     @property
     def common(self) -> Pass | None:
@@ -49,26 +49,26 @@ def read_source(path: Path) -> str:
     try:
         size = path.stat().st_size
         if size > MAX_SOURCE_BYTES:
-            raise InputError(f"{path}: error: file is {size} bytes; a shader source is at most "
-                             f"{MAX_SOURCE_BYTES} bytes")
+            raise InputError(f"file is {size} bytes; a shader source is at most "
+                             f"{MAX_SOURCE_BYTES} bytes", path=path)
         data = path.read_bytes()
     except InputError:
         raise
     except IsADirectoryError:
-        raise InputError(f"{path}: error: is a directory, not a shader file") from None
+        raise InputError("is a directory, not a shader file", path=path) from None
     except OSError as e:
-        raise InputError(f"{path}: error: cannot read: {e.strerror or e}") from None
+        raise InputError(f"cannot read: {e.strerror or e}", path=path) from None
     if b"\0" in data:
-        raise InputError(f"{path}: error: binary file (contains NUL bytes), not GLSL source")
+        raise InputError("binary file (contains NUL bytes), not GLSL source", path=path)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
         line = data[: e.start].count(b"\n") + 1
         col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
-        raise InputError(f"{path}:{line}:{col}: error: invalid UTF-8 (byte 0x{data[e.start]:02x})"
-                         ) from None
+        raise InputError(f"invalid UTF-8 (byte 0x{data[e.start]:02x})", path=path, line=line,
+                         column=col) from None
     if not text.strip():
-        raise InputError(f"{path}: error: empty shader file")
+        raise InputError("empty shader file", path=path)
     return text.replace("\r\n", "\n")
 
 
@@ -84,10 +84,10 @@ def load_folder(folder: Path) -> Shader:
     if manifest:
         for name in manifest.channels:
             if name not in passes:
-                raise InputError(f"{folder / 'shadertoy.toml'}: error: binds channels of "
-                                 f"{name}, but there is no {PASS_FILES[name][1]}")
+                raise InputError(f"binds channels of {name}, but there is no "
+                                 f"{PASS_FILES[name][1]}", path=folder / "shadertoy.toml")
     if "Image" not in passes and "Sound" not in passes:
-        raise ShaderNotFound(f"{folder}: error: no image.glsl in this folder")
+        raise ShaderNotFound("no image.glsl in this folder", path=folder)
     title = None
     toml = folder / "chapter.toml"
     if toml.is_file():
@@ -111,5 +111,5 @@ def load_shader(spec: str | Path) -> Shader:
     chapter = find_chapter(str(spec))
     if chapter is not None:
         return load_folder(chapter.path)
-    raise ShaderNotFound(f"{spec}: error: no such file, shader folder or chapter "
-                         "(see `shadertoy chapters`)")
+    raise ShaderNotFound("no such file, shader folder or chapter (see `shadertoy chapters`)",
+                         path=str(spec))

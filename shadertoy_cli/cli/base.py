@@ -19,7 +19,10 @@ class Group(click.Group):
         try:
             return super().invoke(ctx)
         except errors.UsageError as e:
-            click.echo(f"Error: {e.message if e.path is None else e}", err=True)
+            # click's own form for usage errors: "Error: [place: ]message"
+            place = errors.format_place(e.path, e.line, e.column)
+            detail = f"\n{e.detail}" if e.detail else ""
+            click.echo(f"Error: {place + ': ' if place else ''}{e.message}{detail}", err=True)
             ctx.exit(e.exit_code)
         except errors.ShadertoyError as e:
             click.echo(str(e), err=True)

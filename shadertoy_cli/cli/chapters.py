@@ -29,7 +29,7 @@ def chapters_show(name: str) -> None:
 
     ch = find_chapter(name)
     if ch is None:
-        raise errors.ShaderNotFound(f"{name}: error: no such chapter (see `shadertoy chapters`)")
+        raise errors.ShaderNotFound("no such chapter (see `shadertoy chapters`)", path=name)
     click.echo(ch.image.read_text(encoding="utf-8"), nl=False)
 
 

@@ -124,17 +124,16 @@ class _Where:
 
     def error(self, key: str | None, message: str) -> ManifestError:
         line = _line_of(self.text, self.header, self.nth, key)
-        place = f"{self.path}:{line}" if line else str(self.path)
-        return ManifestError(f"{place}: error: {message}")
+        return ManifestError(message, path=self.path, line=line or None)
 
 
 def _read_toml(path: Path) -> tuple[dict[str, Any], str]:
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
-        raise ManifestError(f"{path}: error: not a text file (invalid UTF-8)") from None
+        raise ManifestError("not a text file (invalid UTF-8)", path=path) from None
     except OSError as e:
-        raise ManifestError(f"{path}: error: cannot read: {e.strerror or e}") from None
+        raise ManifestError(f"cannot read: {e.strerror or e}", path=path) from None
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as e:
@@ -142,9 +141,9 @@ def _read_toml(path: Path) -> tuple[dict[str, Any], str]:
         m = re.search(r"\(at line (\d+), column (\d+)\)$", msg)
         if m:
             msg = msg[: m.start()].strip()
-            raise ManifestError(f"{path}:{m.group(1)}:{m.group(2)}: error: TOML syntax: {msg}"
-                                ) from None
-        raise ManifestError(f"{path}: error: TOML syntax: {msg}") from None
+            raise ManifestError(f"TOML syntax: {msg}", path=path, line=int(m.group(1)),
+                                column=int(m.group(2))) from None
+        raise ManifestError(f"TOML syntax: {msg}", path=path) from None
 
 
 def _number(v: Any) -> bool:
@@ -313,7 +312,7 @@ def load_chapter(folder: str | os.PathLike[str]) -> Manifest:
     table = data.get("golden")
     where = _Where(path, text, "golden", 0, "[golden]")
     if not isinstance(table, dict):
-        raise ManifestError(f"{path}: error: no [golden] table (add one with times = [...])")
+        raise ManifestError("no [golden] table (add one with times = [...])", path=path)
     _check_keys(table, [*FRAME_KEYS, *compare.TOLERANCE_KEYS], where)
     if not (folder / "image.glsl").is_file():
         raise where.error(None, f"[golden]: the chapter has no image.glsl in {folder}")
@@ -352,15 +351,15 @@ def collect(targets: Iterable[str]) -> list[Manifest]:
                     elif (sub / CHAPTER_TOML).is_file() and _has_golden(sub / CHAPTER_TOML):
                         found.append(load_chapter(sub))
                 if not found:
-                    raise UsageError(f"{target}: no {MANIFEST_NAME}, and no chapter folders "
-                                     "with a [golden] table in it")
+                    raise UsageError(f"no {MANIFEST_NAME}, and no chapter folders with a "
+                                     "[golden] table in it", path=target)
                 out.extend(found)
         else:
             from shadertoy_cli.chapters import find_chapter
 
             ch = find_chapter(target)
             if ch is None:
-                raise UsageError(f"{target}: no such manifest, folder or chapter")
+                raise UsageError("no such manifest, folder or chapter", path=target)
             out.append(load_chapter(ch.path))
     return out
 

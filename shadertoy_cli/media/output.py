@@ -74,12 +74,12 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
     dest = Path(dest)
     parent = dest.parent if str(dest.parent) else Path(".")
     if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
+        raise OutputError(f"cannot write: directory {parent} does not exist", path=dest)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=f".tmp{dest.suffix}",
                                    dir=parent)
     except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
     os.close(fd)
     umask = os.umask(0)
     os.umask(umask)
@@ -88,7 +88,7 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
         yield tmp
         os.replace(tmp, dest)
     except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
@@ -99,11 +99,11 @@ def _check_writable(dest: str | os.PathLike[str]) -> None:
     dest = Path(dest)
     parent = dest.parent if str(dest.parent) else Path(".")
     if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
+        raise OutputError(f"cannot write: directory {parent} does not exist", path=dest)
     if not os.access(parent, os.W_OK):
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} is not writable")
+        raise OutputError(f"cannot write: directory {parent} is not writable", path=dest)
     if dest.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: is a directory")
+        raise OutputError("cannot write: is a directory", path=dest)
 
 
 def check_target(spec: OutputSpec) -> None:
@@ -131,12 +131,12 @@ def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
     spec.attribute("Software", "shadertoy-cli")
     out = oiio.ImageOutput.create(path)
     if out is None:
-        raise OutputError(f"{path}: error: cannot write: {oiio.geterror()}")
+        raise OutputError(f"cannot write: {oiio.geterror()}", path=path)
     try:
         if not out.open(path, spec):
-            raise OutputError(f"{path}: error: cannot write: {out.geterror()}")
+            raise OutputError(f"cannot write: {out.geterror()}", path=path)
         if not out.write_image(np.ascontiguousarray(arr)):
-            raise OutputError(f"{path}: error: cannot write: {out.geterror()}")
+            raise OutputError(f"cannot write: {out.geterror()}", path=path)
     finally:
         out.close()
 
@@ -185,16 +185,16 @@ def read_image(path: str | os.PathLike[str], *, max_side: int | None = None) -> 
 
     inp = oiio.ImageInput.open(str(path))
     if inp is None:
-        raise InputError(f"{path}: error: cannot read image: {oiio.geterror().strip()}")
+        raise InputError(f"cannot read image: {oiio.geterror().strip()}", path=path)
     try:
         spec = inp.spec()
         if max_side is not None and max(spec.width, spec.height) > max_side:
-            raise InputError(f"{path}: error: image is {spec.width}x{spec.height}; at most "
-                             f"{max_side} each side")
+            raise InputError(f"image is {spec.width}x{spec.height}; at most {max_side} each "
+                             "side", path=path)
         fmt = oiio.UINT8 if spec.format == oiio.UINT8 else oiio.FLOAT
         data = inp.read_image(fmt)
         if data is None:
-            raise InputError(f"{path}: error: cannot read image: {inp.geterror().strip()}")
+            raise InputError(f"cannot read image: {inp.geterror().strip()}", path=path)
     finally:
         inp.close()
     return np.asarray(data).reshape(spec.height, spec.width, spec.nchannels)
@@ -341,8 +341,8 @@ class GifWriter(FrameWriter):
         self.count += 1
         last = self._last
         if last is not None and last.shape != arr.shape:
-            raise OutputError(f"{self.path}: error: frame {i} is {arr.shape[1]}x{arr.shape[0]}, "
-                              f"the GIF is {last.shape[1]}x{last.shape[0]}")
+            raise OutputError(f"frame {i} is {arr.shape[1]}x{arr.shape[0]}, the GIF is "
+                              f"{last.shape[1]}x{last.shape[0]}", path=self.path)
         box = _changed_box(last, arr)
         if box is None:  # the same picture: the frame on screen stays longer
             self._pending = self._pending[:3] + (i + 1,)
@@ -367,7 +367,7 @@ class GifWriter(FrameWriter):
 
     def _finish(self) -> None:
         if not self.count:
-            raise OutputError(f"{self.path}: error: no frames to write")
+            raise OutputError("no frames to write", path=self.path)
         self._flush()
         assert self._header is not None
         with atomic_path(self.path) as tmp:

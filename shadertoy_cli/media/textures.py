@@ -49,23 +49,23 @@ def cubemap_faces(source: str | Path) -> list[np.ndarray]:
         files = sorted((f for f in p.iterdir() if f.suffix.lower() in IMAGE_SUFFIXES),
                        key=lambda f: (len(f.stem), f.name))
         if len(files) != 6:
-            raise InputError(f"{p}: error: a cubemap folder needs exactly six images, found "
-                             f"{len(files)}")
+            raise InputError(f"a cubemap folder needs exactly six images, found {len(files)}",
+                             path=p)
         faces = [read_rgba(f) for f in files]
     elif p.is_file():
         cross = read_rgba(p)
         h, w = cross.shape[:2]
         if w * 3 != h * 4:
-            raise InputError(f"{p}: error: a cubemap cross must be 4:3 (got {w}x{h})")
+            raise InputError(f"a cubemap cross must be 4:3 (got {w}x{h})", path=p)
         n = w // 4
         cell = {  # (row, column) of each face in a horizontal cross
             "+X": (1, 2), "-X": (1, 0), "+Y": (0, 1), "-Y": (2, 1), "+Z": (1, 1), "-Z": (1, 3)}
         faces = [cross[r * n:(r + 1) * n, c * n:(c + 1) * n] for r, c in cell.values()]
     else:
-        raise InputError(f"{p}: error: no such cubemap (a folder of six images or a cross image)")
+        raise InputError("no such cubemap (a folder of six images or a cross image)", path=p)
     shape = faces[0].shape
     if shape[0] != shape[1] or any(f.shape != shape for f in faces):
-        raise InputError(f"{p}: error: cubemap faces must be square and all the same size")
+        raise InputError("cubemap faces must be square and all the same size", path=p)
     return [np.ascontiguousarray(f) for f in faces]
 
 
@@ -77,19 +77,19 @@ def read_volume(path: str | Path) -> np.ndarray:
     try:
         data = p.read_bytes()
     except OSError as e:
-        raise InputError(f"{p}: error: cannot read: {e.strerror or e}") from None
+        raise InputError(f"cannot read: {e.strerror or e}", path=p) from None
     if len(data) < 20 or data[:4] != b"BIN\0":
-        raise InputError(f"{p}: error: not a volume in the site's binary format")
+        raise InputError("not a volume in the site's binary format", path=p)
     x, y, z, ch, _layout, fmt = struct.unpack_from("<IIIBBH", data, 4)
     dtype = {0: np.uint8, 10: np.float32}.get(fmt)
     if dtype is None or not 1 <= ch <= 4 or max(x, y, z) > 1024:
-        raise InputError(f"{p}: error: unsupported volume ({x}x{y}x{z}, {ch} channels, "
-                         f"format {fmt})")
+        raise InputError(f"unsupported volume ({x}x{y}x{z}, {ch} channels, format {fmt})",
+                         path=p)
     count = x * y * z * ch
     body = np.frombuffer(data, dtype=dtype, count=count, offset=20) if \
         len(data) >= 20 + count * np.dtype(dtype).itemsize else None
     if body is None:
-        raise InputError(f"{p}: error: volume file is truncated")
+        raise InputError("volume file is truncated", path=p)
     return body.reshape(z, y, x, ch)
 
 
