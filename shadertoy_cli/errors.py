@@ -16,7 +16,8 @@ import os
 from dataclasses import dataclass
 
 
-def format_place(path: str | None, line: int | None = None, column: int | None = None) -> str:
+def format_place(path: str | os.PathLike[str] | None, line: int | None = None,
+                 column: int | None = None) -> str:
     """``path``, ``path:line`` or ``path:line:col`` ("" without a path)."""
     if not path:
         return ""
@@ -28,8 +29,9 @@ def format_place(path: str | None, line: int | None = None, column: int | None =
     return place
 
 
-def format_message(message: str, path: str | None = None, line: int | None = None,
-                   column: int | None = None, severity: str = "error") -> str:
+def format_message(message: str, path: str | os.PathLike[str] | None = None,
+                   line: int | None = None, column: int | None = None,
+                   severity: str = "error") -> str:
     """The one format of a user-facing message: ``path:line:col: error: message``, or
     ``error: message`` when there is no place."""
     place = format_place(path, line, column)

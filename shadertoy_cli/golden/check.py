@@ -20,7 +20,7 @@ import numpy as np
 from shadertoy_cli.golden import compare
 
 from shadertoy_cli.media import output
-from shadertoy_cli.errors import InputError, OutputError, ShadertoyError
+from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, format_message
 from shadertoy_cli.golden.manifest import Case, FrameSpec
 from shadertoy_cli.golden.references import (read_reference, read_sidecar, renderer_name,
                                              write_reference)
@@ -60,9 +60,9 @@ def check_writable_dir(path: Path) -> None:
             break
         p = p.parent
     if p.exists() and not p.is_dir():
-        raise OutputError(f"{path}: error: cannot write results: {p} is not a directory")
+        raise OutputError(f"cannot write results: {p} is not a directory", path=path)
     if not os.access(p, os.W_OK):
-        raise OutputError(f"{path}: error: cannot write results: {p} is not writable")
+        raise OutputError(f"cannot write results: {p} is not writable", path=path)
 
 
 def _failure_images(res: FrameResult, expected: np.ndarray | None, actual: np.ndarray,
@@ -101,8 +101,8 @@ def check_frame(case: Case, frame: FrameSpec, actual: np.ndarray, results: Path 
     what = f"{case.name} {frame.label}"
     if not ref.is_file():
         res = FrameResult(case, frame, "missing",
-                          f"{ref}: error: {what}: no reference yet - expected for a new case; "
-                          f"create it with `{hint}`")
+                          format_message(f"{what}: no reference yet - expected for a new case; "
+                                         f"create it with `{hint}`", ref))
         if results is not None:
             _failure_images(res, None, actual, results)
         return res
@@ -116,7 +116,8 @@ def check_frame(case: Case, frame: FrameSpec, actual: np.ndarray, results: Path 
     cmp = compare.compare(expected, actual, case.tolerance)
     if cmp.passed:
         return FrameResult(case, frame, "pass", "", cmp)
-    res = FrameResult(case, frame, "fail", f"{ref}: error: {what}: {cmp.summary()}", cmp)
+    res = FrameResult(case, frame, "fail", format_message(f"{what}: {cmp.summary()}", ref),
+                      cmp)
     if results is not None:
         _failure_images(res, expected, actual, results)
     return res
@@ -180,8 +181,8 @@ def check(cases: Sequence[Case], results: Path | None = Path(DEFAULT_RESULTS), *
             with open(summary, "a", encoding="utf-8") as f:
                 f.write(text + "\n")
         except OSError as e:
-            raise OutputError(f"{summary}: error: cannot append to $GITHUB_STEP_SUMMARY: "
-                              f"{e.strerror or e}") from None
+            raise OutputError(f"cannot append to $GITHUB_STEP_SUMMARY: {e.strerror or e}",
+                              path=summary) from None
     return report
 
 
@@ -221,6 +222,22 @@ class UpdateResult:
         return f"{word} {ref}: {change}{tail}"
 
 
+class NothingWritten(ShadertoyError):
+    """``update`` wrote no reference because some cases failed to render: each case's error
+    on its own line (``name: error``), then ``error: nothing was written``."""
+
+    def __init__(self, failures: Sequence[tuple[str, ShadertoyError]]):
+        self.failures = list(failures)
+        super().__init__("nothing was written")
+
+    def __str__(self) -> str:
+        lines = [f"{name}: {err}" for name, err in self.failures]
+        return "\n".join([*lines, super().__str__()])
+
+    def __reduce__(self):
+        return (NothingWritten, (self.failures,))
+
+
 def update(cases: Sequence[Case], *, force: bool = False, timeout: float | None = None,
            on_result: Callable[[UpdateResult], None] | None = None) -> list[UpdateResult]:
     """Render every case and write the references that are missing or out of tolerance.
@@ -230,14 +247,14 @@ def update(cases: Sequence[Case], *, force: bool = False, timeout: float | None 
     not pixel-identical is rewritten."""
     gl = current_renderer()
     rendered: list[tuple[Case, list[np.ndarray]]] = []
-    errors: list[str] = []
+    failures: list[tuple[str, ShadertoyError]] = []
     for case in cases:
         try:
             rendered.append((case, render_case(case, timeout)))
         except ShadertoyError as e:
-            errors.append(f"{case.name}: {e}")
-    if errors:
-        raise ShadertoyError("\n".join(errors) + "\nerror: nothing was written")
+            failures.append((case.name, e))
+    if failures:
+        raise NothingWritten(failures)
     out: list[UpdateResult] = []
     for case, frames in rendered:
         for f, arr in zip(case.frames, frames):
@@ -249,7 +266,7 @@ def update(cases: Sequence[Case], *, force: bool = False, timeout: float | None 
                 try:
                     old = read_reference(ref)
                 except InputError as e:
-                    res = UpdateResult(case, f, "changed", was=str(e).split("error: ", 1)[-1])
+                    res = UpdateResult(case, f, "changed", was=e.message)
                 else:
                     cmp = compare.compare(old, arr, case.tolerance)
                     identical = cmp.metrics is not None and np.array_equal(

@@ -30,17 +30,15 @@ def read_reference(path: Path) -> np.ndarray:
         with open(path, "rb") as f:
             head = f.read(8)
     except OSError as e:
-        raise InputError(f"{path}: error: cannot read the reference: {e.strerror or e}"
-                         ) from None
+        raise InputError(f"cannot read the reference: {e.strerror or e}", path=path) from None
     if head != PNG_SIGNATURE:
-        raise InputError(f"{path}: error: the reference is not a PNG file")
+        raise InputError("the reference is not a PNG file", path=path)
     try:
         arr = output.read_image(path)
     except ShadertoyError as e:
-        detail = str(e).split("error: ", 1)[-1]
-        raise InputError(f"{path}: error: the reference is a corrupt PNG ({detail})") from None
+        raise InputError(f"the reference is a corrupt PNG ({e.message})", path=path) from None
     if arr.dtype != np.uint8:
-        raise InputError(f"{path}: error: the reference is not an 8-bit PNG")
+        raise InputError("the reference is not an 8-bit PNG", path=path)
     return arr
 
 
@@ -66,8 +64,8 @@ def write_reference(case: Case, frame: FrameSpec, arr: np.ndarray, gl: dict[str,
     try:
         ref.parent.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise OutputError(f"{ref.parent}: error: cannot create the references folder: "
-                          f"{e.strerror or e}") from None
+        raise OutputError(f"cannot create the references folder: {e.strerror or e}",
+                          path=ref.parent) from None
     output.write_still(ref, arr)
     inputs = frame.inputs(case.mouse)
     meta = {

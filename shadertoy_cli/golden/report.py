@@ -52,7 +52,7 @@ def ensure_dir(path: Path) -> Path:
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise OutputError(f"{path}: error: cannot write results: {e.strerror or e}") from None
+        raise OutputError(f"cannot write results: {e.strerror or e}", path=path) from None
     return path
 
 
