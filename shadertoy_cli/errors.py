@@ -114,8 +114,10 @@ class Diagnostic:
 
     @classmethod
     def from_error(cls, err: ShadertoyError, path: str = "<input>") -> "Diagnostic":
-        """An error that stopped a check, as a diagnostic at its own place."""
-        return cls(err.path or path, err.line, err.column, "error", err.message)
+        """An error that stopped a check, as a diagnostic at its own place (its detail lines,
+        if any, kept after the message)."""
+        message = f"{err.message}\n{err.detail}" if err.detail else err.message
+        return cls(err.path or path, err.line, err.column, "error", message)
 
 
 class CompileError(ShadertoyError):

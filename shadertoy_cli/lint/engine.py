@@ -66,16 +66,6 @@ class LintResult:
 
 # --- finding the shaders --------------------------------------------------------------------
 
-def _error_diag(err: ShadertoyError) -> Diagnostic:
-    """An input error ("path[:line:col]: error: message") as a diagnostic."""
-    text = str(err)
-    m = re.match(r"^(?P<p>.+?)(?::(?P<l>\d+))?(?::(?P<c>\d+))?: error: (?P<m>.*)$", text, re.S)
-    if m is None:
-        return Diagnostic("<input>", None, None, "error", text)
-    return Diagnostic(m["p"], int(m["l"]) if m["l"] else None, int(m["c"]) if m["c"] else None,
-                      "error", m["m"])
-
-
 def _is_shader_folder(d: Path) -> bool:
     return any((d / f).is_file() for f in _PASS_FILE_NAMES)
 
@@ -112,7 +102,7 @@ def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
         try:
             out.append(load())  # type: ignore[operator]
         except ShadertoyError as e:
-            out.append(_error_diag(e))
+            out.append(Diagnostic.from_error(e))
 
     for spec in specs:
         p = Path(spec)

@@ -117,8 +117,7 @@ class Validator:
             return {n: [Message("error", None, "", f"glslangValidator did not finish within "
                                 f"{TIMEOUT:g} s", link=True)] for n in names}
         except OSError as e:
-            raise ValidatorUnavailable(f"error: cannot run {self.path}: {e.strerror or e}"
-                                       ) from None
+            raise ValidatorUnavailable(f"cannot run {self.path}: {e.strerror or e}") from None
         text = proc.stdout.decode("utf-8", "replace") + proc.stderr.decode("utf-8", "replace")
         out = parse_output(text, names)
         if mode == "ast":
@@ -299,18 +298,18 @@ def _probe(path: str) -> Validator:
         proc = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=30)
     except (OSError, subprocess.SubprocessError) as e:
         raise ValidatorUnavailable(
-            f"error: cannot run glslangValidator at {path} ({e}); install it with "
+            f"cannot run glslangValidator at {path} ({e}); install it with "
             f"`apt-get install {PACKAGE}`") from None
     version = _parse_version(proc.stdout)
     if version is None:
         raise ValidatorUnavailable(
-            f"error: {path} does not look like glslangValidator (no version in its --version "
+            f"{path} does not look like glslangValidator (no version in its --version "
             f"output); install it with `apt-get install {PACKAGE}`")
     if version < MIN_VERSION:
         have = ".".join(map(str, version))
         need = ".".join(map(str, MIN_VERSION))
         raise ValidatorUnavailable(
-            f"error: glslangValidator {have} at {path} is too old (need {need} or newer); "
+            f"glslangValidator {have} at {path} is too old (need {need} or newer); "
             f"update the {PACKAGE} package")
     return Validator(path, version)
 
@@ -324,6 +323,6 @@ def find_validator(explicit: str | None = None) -> Validator:
                  f"{name!r} (from ${ENV_VAR})" if os.environ.get(ENV_VAR) else
                  "glslangValidator on PATH")
         raise ValidatorUnavailable(
-            f"error: cannot find {where}; install it with `apt-get install {PACKAGE}` "
+            f"cannot find {where}; install it with `apt-get install {PACKAGE}` "
             f"(Debian/Ubuntu), or name the binary with --glslang or ${ENV_VAR}")
     return _probe(os.path.abspath(path))
