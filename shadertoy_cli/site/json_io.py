@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shadertoy_cli.errors import InputError, OutputError
+from shadertoy_cli.errors import InputError, OutputError, format_message
 from shadertoy_cli.manifest import MANIFEST_NAME, OFFLINE_MEDIA, Manifest, dump_manifest
 from shadertoy_cli.passes import PASS_FILES, ChannelInput, InputKind, PassKind, Sampler
 from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, load_folder
@@ -99,7 +99,7 @@ class _Checker:
 
     def fail(self, where: str, message: str) -> InputError:
         place = f"{where}: " if where else ""
-        return InputError(f"{self.origin}: error: {place}{message}")
+        return InputError(f"{place}{message}", path=self.origin)
 
     def get(self, obj: dict, key: str, where: str, kind: type | tuple, *, required: bool = True,
             default: Any = None) -> Any:
@@ -143,26 +143,27 @@ def read_json(path: str | os.PathLike[str]) -> Any:
         with open(p, "rb") as f:
             data = f.read(MAX_JSON_BYTES + 1)
     except FileNotFoundError:
-        raise InputError(f"{p}: error: no such file") from None
+        raise InputError("no such file", path=p) from None
     except IsADirectoryError:
-        raise InputError(f"{p}: error: is a directory, not a JSON file") from None
+        raise InputError("is a directory, not a JSON file", path=p) from None
     except OSError as e:
-        raise InputError(f"{p}: error: cannot read: {e.strerror or e}") from None
+        raise InputError(f"cannot read: {e.strerror or e}", path=p) from None
     if len(data) > MAX_JSON_BYTES:
-        raise InputError(f"{p}: error: file is over {MAX_JSON_BYTES} bytes; a shader's JSON is "
-                         "at most 16 MiB")
+        raise InputError(f"file is over {MAX_JSON_BYTES} bytes; a shader's JSON is at most "
+                         "16 MiB", path=p)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as e:
-        raise InputError(f"{p}: error: invalid UTF-8 at byte {e.start}") from None
+        raise InputError(f"invalid UTF-8 at byte {e.start}", path=p) from None
     try:
         return json.loads(text, parse_int=_parse_int)
     except json.JSONDecodeError as e:
-        raise InputError(f"{p}:{e.lineno}:{e.colno}: error: invalid JSON: {e.msg}") from None
+        raise InputError(f"invalid JSON: {e.msg}", path=p, line=e.lineno,
+                         column=e.colno) from None
     except _LongNumber as e:
-        raise InputError(f"{p}: error: invalid JSON: an integer of {e.args[0]} digits") from None
+        raise InputError(f"invalid JSON: an integer of {e.args[0]} digits", path=p) from None
     except RecursionError:
-        raise InputError(f"{p}: error: invalid JSON: nested too deeply") from None
+        raise InputError("invalid JSON: nested too deeply", path=p) from None
 
 
 class _LongNumber(ValueError):
@@ -469,17 +470,16 @@ def resolve_media(site: SiteShader, media_dir: Path | None, origin: str
                 copies.append((p, dest))
     if missing:
         where = f"in {media_dir}" if media_dir is not None else "(no --media DIR given)"
-        raise InputError(f"{origin}: error: {len(missing)} media file"
-                         f"{'s' if len(missing) > 1 else ''} not found {where}: "
-                         f"{', '.join(missing)}")
+        raise InputError(f"{len(missing)} media file{'s' if len(missing) > 1 else ''} not "
+                         f"found {where}: {', '.join(missing)}", path=origin)
     return copies
 
 
 def _check_dest(dest: Path, force: bool) -> None:
     if dest.is_symlink() or (dest.exists() and not dest.is_dir()):
-        raise OutputError(f"{dest}: error: exists and is not a directory")
+        raise OutputError("exists and is not a directory", path=dest)
     if dest.is_dir() and any(dest.iterdir()) and not force:
-        raise OutputError(f"{dest}: error: directory is not empty (use --force to replace it)")
+        raise OutputError("directory is not empty (use --force to replace it)", path=dest)
 
 
 def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
@@ -492,7 +492,7 @@ def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
         dest.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent))
     except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
     try:
         for name, code in site.code.items():
             with open(tmp / PASS_FILES[name][1], "w", encoding="utf-8", newline="") as f:
@@ -517,7 +517,7 @@ def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
         else:
             os.replace(tmp, dest)  # onto a missing or empty directory
     except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return dest
@@ -531,11 +531,12 @@ def import_json(json_path: str | os.PathLike[str], dest: str | os.PathLike[str],
     site = parse_shader(select_shader(read_json(json_path), origin, shader_id), origin)
     mdir = Path(media_dir) if media_dir is not None else None
     if mdir is not None and not mdir.is_dir():
-        raise InputError(f"{mdir}: error: --media must be a directory")
+        raise InputError("--media must be a directory", path=mdir)
     _check_dest(Path(os.path.abspath(dest)), force)
     copies = resolve_media(site, mdir, origin)
     folder = write_folder(site, Path(dest), copies, force)
-    return ImportResult(folder, tuple(f"{origin}: note: {n}" for n in site.notes))
+    return ImportResult(folder, tuple(format_message(n, origin, severity="note")
+                                        for n in site.notes))
 
 
 # --- a folder back to JSON ------------------------------------------------------------------
@@ -607,7 +608,7 @@ def export_folder(folder: str | os.PathLike[str], output: str | os.PathLike[str]
 
     f = Path(folder)
     if not f.is_dir():
-        raise InputError(f"{f}: error: not a shader folder")
+        raise InputError("not a shader folder", path=f)
     data = shader_to_json(load_folder(f), Path(os.path.abspath(f)).name)
     text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
     with atomic_path(output) as tmp:
