@@ -61,7 +61,7 @@ def create_context(backend: str | None = None) -> Any:
         return moderngl.create_standalone_context(**kwargs)
     except Exception as e:  # glcontext raises plain Exceptions with the loader's words
         raise GLUnavailable(
-            f"error: cannot create an OpenGL context with the {backend!r} backend ({e}); "
+            f"cannot create an OpenGL context with the {backend!r} backend ({e}); "
             f"install Mesa's EGL and llvmpipe: apt-get install {GL_PACKAGES}"
         ) from None
 
@@ -266,17 +266,17 @@ class Renderer(GLOwner):
                 if ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP) and ch.source in (
                         "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A"):
                     if ch.source not in self.targets:
-                        raise InputError(f"{pg.pass_.path}: error: iChannel{i} reads "
-                                         f"{ch.source}, but the shader has no such pass")
+                        raise InputError(f"iChannel{i} reads {ch.source}, but the shader has "
+                                         "no such pass", path=pg.pass_.path)
                     if ch.sampler.filter == "mipmap":
                         self.targets[ch.source].mipmaps = True
                 elif ch.kind is InputKind.UNAVAILABLE:
                     if self.stand_in is None:
                         raise InputError(
-                            f"{pg.pass_.path}: error: iChannel{i} is a {ch.source} input, which "
-                            "cannot exist offline; bind a still image in its place with "
-                            f"--stand-in FILE or `iChannel{i} = {{ media = \"{ch.source}\", "
-                            "still = \"FILE\" }` in shadertoy.toml")
+                            f"iChannel{i} is a {ch.source} input, which cannot exist offline; "
+                            "bind a still image in its place with --stand-in FILE or "
+                            f"`iChannel{i} = {{ media = \"{ch.source}\", still = \"FILE\" }}` "
+                            "in shadertoy.toml", path=pg.pass_.path)
                     ch = ChannelInput(InputKind.TEXTURE, self.stand_in, ch.sampler)
                     self._load_texture(ch)
                 elif ch.kind is not InputKind.KEYBOARD:
@@ -487,7 +487,7 @@ class SoundRenderer(GLOwner):
         try:
             sound = shader.passes.get("Sound")
             if sound is None:
-                raise InputError(f"{shader.path}: error: shader has no Sound pass (sound.glsl)")
+                raise InputError("shader has no Sound pass (sound.glsl)", path=shader.path)
             problem = check_entry_point(sound)
             if problem is not None:
                 raise CompileError([problem])
