@@ -56,8 +56,8 @@ class ShadertoyError(Exception):
         super().__init__(message)
 
     def __str__(self) -> str:
-        if self.path is None and _PREFORMATTED(self.message):
-            text = self.message  # TRANSITIONAL: a raise site that still formats by hand
+        if self.path is None and _preformatted(self.message):
+            text = self.message  # TRANSITIONAL: see _preformatted
         else:
             text = format_message(self.message, self.path, self.line, self.column)
         return f"{text}\n{self.detail}" if self.detail else text
@@ -67,12 +67,19 @@ class ShadertoyError(Exception):
                            self.detail))
 
 
-def _PREFORMATTED(message: str) -> bool:
+def _preformatted(message: str) -> bool:
+    """TRANSITIONAL, for ``render/api.py`` alone (its worker protocol is being rewritten on
+    another branch; remove this with it). There, the worker relays an error as its class name
+    and ``str(err)`` and the parent rebuilds ``cls(text)`` from that already formatted text;
+    and ``_describe`` (the compile and frame timeouts), the Sound pass timeouts, "the GL
+    worker process died" and "creating a GL context took too long" still format
+    ``path: error:`` / ``error:`` by hand. Everywhere else the place is passed as data, which
+    ``tests/test_errors.py`` enforces."""
     return message.startswith("error:") or ": error: " in message.split("\n", 1)[0]
 
 
-def _rebuild(cls: type, message: str, path: str | None, line: int | None, column: int | None,
-             detail: str | None) -> ShadertoyError:
+def _rebuild(cls: type[ShadertoyError], message: str, path: str | None, line: int | None,
+             column: int | None, detail: str | None) -> ShadertoyError:
     err = cls.__new__(cls)
     ShadertoyError.__init__(err, message, path=path, line=line, column=column, detail=detail)
     return err
