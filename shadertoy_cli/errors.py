@@ -12,10 +12,12 @@ needs the place reads the attributes; nothing parses the text back.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 
-def format_place(path: str | None, line: int | None = None, column: int | None = None) -> str:
+def format_place(path: str | os.PathLike[str] | None, line: int | None = None,
+                 column: int | None = None) -> str:
     """``path``, ``path:line`` or ``path:line:col`` ("" without a path)."""
     if not path:
         return ""
@@ -27,8 +29,9 @@ def format_place(path: str | None, line: int | None = None, column: int | None =
     return place
 
 
-def format_message(message: str, path: str | None = None, line: int | None = None,
-                   column: int | None = None, severity: str = "error") -> str:
+def format_message(message: str, path: str | os.PathLike[str] | None = None,
+                   line: int | None = None, column: int | None = None,
+                   severity: str = "error") -> str:
     """The one format of a user-facing message: ``path:line:col: error: message``, or
     ``error: message`` when there is no place."""
     place = format_place(path, line, column)
@@ -43,8 +46,8 @@ class ShadertoyError(Exception):
 
     exit_code = 1
 
-    def __init__(self, message: str, *, path: str | None = None, line: int | None = None,
-                 column: int | None = None, detail: str | None = None):
+    def __init__(self, message: str, *, path: str | os.PathLike[str] | None = None,
+                 line: int | None = None, column: int | None = None, detail: str | None = None):
         self.message = message
         self.path = None if path is None else str(path)
         self.line = line
@@ -53,8 +56,8 @@ class ShadertoyError(Exception):
         super().__init__(message)
 
     def __str__(self) -> str:
-        if self.path is None and _PREFORMATTED(self.message):
-            text = self.message  # TRANSITIONAL: a raise site that still formats by hand
+        if self.path is None and _preformatted(self.message):
+            text = self.message  # TRANSITIONAL: see _preformatted
         else:
             text = format_message(self.message, self.path, self.line, self.column)
         return f"{text}\n{self.detail}" if self.detail else text
@@ -64,12 +67,19 @@ class ShadertoyError(Exception):
                            self.detail))
 
 
-def _PREFORMATTED(message: str) -> bool:
+def _preformatted(message: str) -> bool:
+    """TRANSITIONAL, for ``render/api.py`` alone (its worker protocol is being rewritten on
+    another branch; remove this with it). There, the worker relays an error as its class name
+    and ``str(err)`` and the parent rebuilds ``cls(text)`` from that already formatted text;
+    and ``_describe`` (the compile and frame timeouts), the Sound pass timeouts, "the GL
+    worker process died" and "creating a GL context took too long" still format
+    ``path: error:`` / ``error:`` by hand. Everywhere else the place is passed as data, which
+    ``tests/test_errors.py`` enforces."""
     return message.startswith("error:") or ": error: " in message.split("\n", 1)[0]
 
 
-def _rebuild(cls: type[ShadertoyError], message: str, path: str | None, line: int | None, column: int | None,
-             detail: str | None) -> ShadertoyError:
+def _rebuild(cls: type[ShadertoyError], message: str, path: str | None, line: int | None,
+             column: int | None, detail: str | None) -> ShadertoyError:
     err = cls.__new__(cls)
     ShadertoyError.__init__(err, message, path=path, line=line, column=column, detail=detail)
     return err
@@ -111,8 +121,10 @@ class Diagnostic:
 
     @classmethod
     def from_error(cls, err: ShadertoyError, path: str = "<input>") -> "Diagnostic":
-        """An error that stopped a check, as a diagnostic at its own place."""
-        return cls(err.path or path, err.line, err.column, "error", err.message)
+        """An error that stopped a check, as a diagnostic at its own place (its detail lines,
+        if any, kept after the message)."""
+        message = f"{err.message}\n{err.detail}" if err.detail else err.message
+        return cls(err.path or path, err.line, err.column, "error", message)
 
 
 class CompileError(ShadertoyError):
