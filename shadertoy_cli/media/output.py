@@ -159,12 +159,12 @@ def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
     spec.attribute("Software", "shadertoy-cli")
     out = oiio.ImageOutput.create(path)
     if out is None:
-        raise OutputError(f"{path}: error: cannot write: {oiio.geterror()}")
+        raise OutputError(f"cannot write: {oiio.geterror()}", path=path)
     try:
         if not out.open(path, spec):
-            raise OutputError(f"{path}: error: cannot write: {out.geterror()}")
+            raise OutputError(f"cannot write: {out.geterror()}", path=path)
         if not out.write_image(np.ascontiguousarray(arr)):
-            raise OutputError(f"{path}: error: cannot write: {out.geterror()}")
+            raise OutputError(f"cannot write: {out.geterror()}", path=path)
     finally:
         out.close()
 

@@ -50,23 +50,23 @@ def cubemap_faces(source: str | Path) -> list[np.ndarray]:
         files = sorted((f for f in p.iterdir() if f.suffix.lower() in IMAGE_SUFFIXES),
                        key=lambda f: (len(f.stem), f.name))
         if len(files) != 6:
-            raise InputError(f"{p}: error: a cubemap folder needs exactly six images, found "
-                             f"{len(files)}")
+            raise InputError(f"a cubemap folder needs exactly six images, found {len(files)}",
+                             path=p)
         faces = [read_rgba(f) for f in files]
     elif p.is_file():
         cross = read_rgba(p)
         h, w = cross.shape[:2]
         if w * 3 != h * 4:
-            raise InputError(f"{p}: error: a cubemap cross must be 4:3 (got {w}x{h})")
+            raise InputError(f"a cubemap cross must be 4:3 (got {w}x{h})", path=p)
         n = w // 4
         cell = {  # (row, column) of each face in a horizontal cross
             "+X": (1, 2), "-X": (1, 0), "+Y": (0, 1), "-Y": (2, 1), "+Z": (1, 1), "-Z": (1, 3)}
         faces = [cross[r * n:(r + 1) * n, c * n:(c + 1) * n] for r, c in cell.values()]
     else:
-        raise InputError(f"{p}: error: no such cubemap (a folder of six images or a cross image)")
+        raise InputError("no such cubemap (a folder of six images or a cross image)", path=p)
     shape = faces[0].shape
     if shape[0] != shape[1] or any(f.shape != shape for f in faces):
-        raise InputError(f"{p}: error: cubemap faces must be square and all the same size")
+        raise InputError("cubemap faces must be square and all the same size", path=p)
     return [np.ascontiguousarray(f) for f in faces]
 
 

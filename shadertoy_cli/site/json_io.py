@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shadertoy_cli.errors import InputError, OutputError
+from shadertoy_cli.errors import InputError, OutputError, format_message
 from shadertoy_cli.media import reading
 from shadertoy_cli.site import folder as site_folder
 from shadertoy_cli.manifest import OFFLINE_MEDIA, ShaderManifest
@@ -99,7 +99,7 @@ class _Checker:
 
     def fail(self, where: str, message: str) -> InputError:
         place = f"{where}: " if where else ""
-        return InputError(f"{self.origin}: error: {place}{message}")
+        return InputError(f"{place}{message}", path=self.origin)
 
     def get(self, obj: dict, key: str, where: str, kind: type | tuple, *, required: bool = True,
             default: Any = None) -> Any:
@@ -523,7 +523,8 @@ def import_json(json_path: str | os.PathLike[str], dest: str | os.PathLike[str],
         raise InputError("--media must be a directory", path=mdir)
     copies = resolve_media(site, mdir, origin)
     folder = write_folder(site, Path(dest), copies, force)
-    return ImportResult(folder, tuple(f"{origin}: note: {n}" for n in site.notes))
+    return ImportResult(folder, tuple(format_message(n, origin, severity="note")
+                                        for n in site.notes))
 
 
 # --- a folder back to JSON ------------------------------------------------------------------
@@ -595,7 +596,7 @@ def export_folder(folder: str | os.PathLike[str], output: str | os.PathLike[str]
 
     f = Path(folder)
     if not f.is_dir():
-        raise InputError(f"{f}: error: not a shader folder")
+        raise InputError("not a shader folder", path=f)
     data = shader_to_json(load_folder(f), Path(os.path.abspath(f)).name)
     text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
     with atomic_path(output) as tmp:
