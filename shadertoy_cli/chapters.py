@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -9,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from shadertoy_cli.errors import InputError
-from shadertoy_cli.frame import MAX_SIZE
+from shadertoy_cli.frame import MAX_FPS, MAX_IFRAME, MAX_SIZE
 from shadertoy_cli.tomlfile import TomlFile, read_toml
 
 _CHAPTER_DIR_RE = re.compile(r"^(\d\d)-([a-z0-9-]+)$")
@@ -68,7 +69,8 @@ class ChapterMeta:
 
 
 def _number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A TOML number that is finite (TOML can write inf and nan)."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _check(toml: TomlFile) -> None:
@@ -87,8 +89,9 @@ def _check(toml: TomlFile) -> None:
         raise fail("size", None, f"size must be [width, height] in pixels (1..{MAX_SIZE}), "
                                  f"got {size!r}")
     t = data.get("still_time")
-    if t is not None and not (_number(t) and t >= 0):
-        raise fail("still_time", None, f"still_time must be a number >= 0, got {t!r}")
+    if t is not None and not (_number(t) and 0 <= t <= MAX_IFRAME / MAX_FPS):
+        raise fail("still_time", None, f"still_time must be a number from 0 to "
+                                       f"{MAX_IFRAME / MAX_FPS:g}, got {t!r}")
     gif = data.get("gif", {})
     if not isinstance(gif, dict):
         raise fail("gif", None, "gif must be a table ([gif] with fps and duration)")

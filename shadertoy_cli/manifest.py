@@ -23,6 +23,7 @@ cannot exist offline; ``still = "file.png"`` binds an image in their place).
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -30,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from shadertoy_cli.errors import InputError
+from shadertoy_cli.frame import FLOAT32_MAX
 from shadertoy_cli.media.reading import within
 from shadertoy_cli.tomlfile import TomlFile, read_toml
 from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, PASS_FILES, ChannelInput, InputKind,
@@ -191,7 +193,9 @@ def _script(r: _Reader, value: Any) -> tuple[list[MouseEvent], list[KeyEvent]]:
     mouse = []
     for ev in value.get("mouse", []):
         if not (isinstance(ev, list) and len(ev) == 4 and isinstance(ev[0], int)
-                and all(isinstance(x, (int, float)) for x in ev[1:3]) and isinstance(ev[3], bool)):
+                and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                        and math.isfinite(x) and abs(x) <= FLOAT32_MAX for x in ev[1:3])
+                and isinstance(ev[3], bool)):
             raise r.fail(f"[script] mouse event {ev!r} is not [frame, x, y, down]",
                          r"^\s*mouse\s*=")
         mouse.append(MouseEvent(ev[0], float(ev[1]), float(ev[2]), ev[3]))

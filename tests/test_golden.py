@@ -278,7 +278,8 @@ def test_manifest_unknown_top_level_key(scene):
      "sphere/golden.toml:5: error: [[case]] 1 ('a'): size must be [width, height] in pixels "
      "(1..16384), got [160]"),
     ('shader = "sphere.glsl"\ntimes = [-1.0]',
-     "sphere/golden.toml:4: error: [[case]] 1 ('a'): times must be a list of iTime values >= 0, "
+     "sphere/golden.toml:4: error: [[case]] 1 ('a'): times must be a list of iTime values from 0 "
+     "to 2.14748e+06, "
      "got [-1.0]"),
     ('shader = "sphere.glsl"\ntimes = [1.0]\nrmse = "low"',
      "sphere/golden.toml:5: error: [[case]] 1 ('a'): rmse must be a number from 0 to 255 or "
@@ -363,7 +364,7 @@ def test_chapter_folders_are_manifests(chapters):
     assert r.stdout == ("added    book/01-one/golden/01-one_t0.5.png\n"
                         "added    book/02-two/golden/02-two_t0.5.png\n")
     assert run("golden", "check", "book").exit_code == 0
-    assert run("golden", "check", "book/02-two").stderr == "1 frames pass\n"
+    assert run("golden", "check", "book/02-two").stderr == "1 frame passes\n"
     assert run("golden", "check", "book/02-two/chapter.toml").exit_code == 0
 
 

@@ -67,3 +67,45 @@ def test_x(golden):
     r = pytester.runpytest_subprocess("-q")
     r.assert_outcomes(failed=1)
     r.stdout.fnmatch_lines(["*TypeError: golden.check() got unknown tolerance *rmsee*"])
+
+
+def test_update_goldens_reports_what_it_wrote(pytester, monkeypatch):
+    monkeypatch.delenv("GITHUB_STEP_SUMMARY", raising=False)
+    (pytester.path / "s.glsl").write_text(SHADER.read_text())
+    pytester.makepyfile(test_user='''
+def test_s(golden):
+    golden.check("s.glsl", times=[0.5, 1.0], size=(32, 18))
+''')
+    r = pytester.runpytest_subprocess("-q", "--update-goldens")
+    r.assert_outcomes(passed=1)
+    r.stdout.fnmatch_lines(["*= golden references =*", "added    */golden/test_s_t0.5.png",
+                            "added    */golden/test_s_t1.png",
+                            "2 added, 0 changed, 0 kept, 0 unchanged"])
+    r = pytester.runpytest_subprocess("-q", "--update-goldens")
+    r.stdout.fnmatch_lines(["0 added, 0 changed, 0 kept, 2 unchanged"])
+    r = pytester.runpytest_subprocess("-q")  # a plain run reports no references
+    assert "golden references" not in r.stdout.str()
+
+
+def test_a_failure_is_printed_once_without_chaining(pytester):
+    (pytester.path / "bad.glsl").write_text("void mainImage(out vec4 c, in vec2 f) { c = x; }\n")
+    pytester.makepyfile(test_user='''
+def test_missing(golden):
+    golden.check("nope.glsl")
+
+
+def test_bad(golden):
+    golden.check("bad.glsl")
+
+
+def test_nan(golden):
+    golden.check("bad.glsl", time=float("nan"))
+''')
+    r = pytester.runpytest_subprocess("-q")
+    r.assert_outcomes(failed=3)
+    out = r.stdout.str().split("short test summary info")[0]
+    assert "During handling of the above exception" not in out
+    assert out.count("nope.glsl: error: no such file, shader folder or chapter") == 1
+    assert out.count("error: `x' undeclared") == 1
+    assert out.count("error: time must be a finite number at least 0 and at most 2.14748e+06, "
+                     "got nan") == 1

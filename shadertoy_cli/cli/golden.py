@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 import click
 
-from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group
+from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group, positive
 from shadertoy_cli.golden import check as golden
+from shadertoy_cli.render.limits import MAX_TIMEOUT
 from shadertoy_cli.golden import manifest as golden_manifest
 from shadertoy_cli.golden import report as golden_report
 
@@ -14,8 +15,9 @@ from shadertoy_cli.golden import report as golden_report
 _targets = click.argument("targets", nargs=-1, metavar="[MANIFEST|DIR|CHAPTER]...")
 _only = click.option("--only", multiple=True, metavar="NAME",
                      help="Only the case with this name (repeatable).")
-_timeout = click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=60.0,
-                        show_default=True, help="Seconds one frame (or the compile) may take.")
+_timeout = click.option("--timeout", type=float, default=60.0, show_default=True,
+                        callback=positive("--timeout", maximum=MAX_TIMEOUT),
+                        help="Seconds one frame (or the compile) may take.")
 
 
 @click.group("golden", cls=Group, context_settings=CONTEXT_SETTINGS)
@@ -61,7 +63,7 @@ def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
         click.echo(f"{bad} of {n} frames failed; pictures and report in {report.report}",
                    err=True)
         click.get_current_context().exit(1)
-    click.echo(f"{n} frames pass", err=True)
+    click.echo(f"{n} frame{'s pass' if n != 1 else ' passes'}", err=True)
 
 @golden_group.command("update", context_settings=CONTEXT_SETTINGS)
 @_targets

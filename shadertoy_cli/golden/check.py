@@ -10,6 +10,7 @@ Nothing here prints or imports click: results come back as values (and through a
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,11 +20,12 @@ import numpy as np
 
 from shadertoy_cli.golden import compare
 
-from shadertoy_cli.media import output
-from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, format_message
+from shadertoy_cli.media import files, output
+from shadertoy_cli.errors import (InputError, OutputError, ShadertoyError, UsageError,
+                                  format_message)
 from shadertoy_cli.golden.manifest import DEFAULT_RESULTS, Case, FrameSpec
 from shadertoy_cli.golden.references import (read_reference, read_sidecar, renderer_name,
-                                             write_reference)
+                                             sidecar_path, sidecar_problem, write_reference)
 from shadertoy_cli.golden.report import (CheckReport, FrameResult, ensure_dir, markdown_report,
                                          write_report)
 
@@ -33,12 +35,15 @@ from shadertoy_cli.golden.report import (CheckReport, FrameResult, ensure_dir, m
 
 def render_case(case: Case, timeout: float | None = None) -> list[np.ndarray]:
     """Every frame of ``case`` (one compile); raises the renderer's errors."""
-    from shadertoy_cli.render.api import DEFAULT_TIMEOUT, render_frames
+    from shadertoy_cli.render.api import DEFAULT_TIMEOUT, needs_history, render_frames
+    from shadertoy_cli.render.job import check_history
     from shadertoy_cli.shader import load_shader
 
     shader = load_shader(case.shader)
-    return render_frames(shader, case.size, [f.inputs(case.mouse) for f in case.frames],
-                         timeout=timeout or DEFAULT_TIMEOUT)
+    frames = [f.inputs(case.mouse) for f in case.frames]
+    shader.image  # a folder without an Image pass has no frame to compare (InputError)
+    check_history(shader, frames, needs_history(shader))
+    return render_frames(shader, case.size, frames, timeout=timeout or DEFAULT_TIMEOUT)
 
 
 def current_renderer() -> dict[str, str]:
@@ -61,6 +66,35 @@ def check_writable_dir(path: Path) -> None:
         raise OutputError(f"cannot write results: {p} is not a directory", path=path)
     if not os.access(p, os.W_OK):
         raise OutputError(f"cannot write results: {p} is not writable", path=path)
+
+
+#: the pictures a failing frame leaves in the results folder, by kind
+IMAGE_KINDS = ("actual", "expected", "diff", "triptych")
+
+
+def _result_stem(case: Case, frame: FrameSpec, results: Path) -> Path:
+    """``results/<suite>/<case>_<frame>``: the results of one frame, less the kind's suffix."""
+    folder = results / case.suite if case.suite else results
+    return folder / f"{case.name}_{frame.tag}"
+
+
+def _remove_stale_images(case: Case, frame: FrameSpec, results: Path) -> None:
+    """A frame that passes now: the pictures an earlier failure of it left go."""
+    stem = _result_stem(case, frame, results)
+    for kind in IMAGE_KINDS:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(f"{stem}.{kind}.png")
+
+
+def _check_save_actual(cases: Sequence[Case], save_actual: Path) -> None:
+    """--save-actual must not name a references folder: only `update` writes references."""
+    for case in cases:
+        for f in case.frames:
+            dest = save_actual / case.suite / case.reference(f).name
+            if os.path.realpath(dest) == os.path.realpath(case.reference(f)):
+                raise UsageError(f"--save-actual {save_actual} would write over the references "
+                                 f"of {case.name} (only `shadertoy golden update` writes them); "
+                                 "choose another folder")
 
 
 def _failure_images(res: FrameResult, expected: np.ndarray | None, actual: np.ndarray,
@@ -97,7 +131,7 @@ def check_frame(case: Case, frame: FrameSpec, actual: np.ndarray, results: Path 
     ref = case.reference(frame)
     hint = hint or case.update_hint
     what = f"{case.name} {frame.label}"
-    if not ref.is_file():
+    if not os.path.lexists(ref):
         res = FrameResult(case, frame, "missing",
                           format_message(f"{what}: no reference yet - expected for a new case; "
                                          f"create it with `{hint}`", ref))
@@ -112,6 +146,13 @@ def check_frame(case: Case, frame: FrameSpec, actual: np.ndarray, results: Path 
             _failure_images(res, None, actual, results)
         return res
     cmp = compare.compare(expected, actual, case.tolerance)
+    problem = sidecar_problem(ref)
+    if problem is not None and cmp.passed:  # the pixels pass; the record beside them does not
+        res = FrameResult(case, frame, "error", format_message(
+            f"{what}: {problem} - rewrite it with `{hint}`", sidecar_path(ref)), cmp)
+        if results is not None:
+            _failure_images(res, expected, actual, results)
+        return res
     if cmp.passed:
         return FrameResult(case, frame, "pass", "", cmp)
     res = FrameResult(case, frame, "fail", format_message(f"{what}: {cmp.summary()}", ref),
@@ -147,6 +188,8 @@ def check(cases: Sequence[Case], results: Path | None = Path(DEFAULT_RESULTS), *
     for d in (results, save_actual):
         if d is not None:
             check_writable_dir(d)
+    if save_actual is not None:
+        _check_save_actual(cases, save_actual)
     gl = current_renderer()
     report = CheckReport([], renderer_notes(cases, gl))
     for case in cases:
@@ -167,11 +210,16 @@ def check(cases: Sequence[Case], results: Path | None = Path(DEFAULT_RESULTS), *
                 dest = ensure_dir(save_actual / case.suite) / case.reference(f).name
                 output.write_still(dest, arr)
             res = check_frame(case, f, arr, results)
+            if res.passed and results is not None:
+                _remove_stale_images(case, f, results)
             report.results.append(res)
             if on_result:
                 on_result(res)
     if report.failed and results is not None:
         report.report = write_report(report, results)
+    elif results is not None:  # an earlier failure's report must not outlive it
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(results / "report.md")
     summary = os.environ.get("GITHUB_STEP_SUMMARY")
     if summary:
         text = markdown_report(report, results or Path("."))
@@ -253,6 +301,11 @@ def update(cases: Sequence[Case], *, force: bool = False, timeout: float | None 
             failures.append((case.name, e))
     if failures:
         raise NothingWritten(failures)
+    for case in cases:  # a reference that cannot be written fails the update before any is
+        for f in case.frames:
+            for path in (case.reference(f), sidecar_path(case.reference(f))):
+                files.check_name(path)
+                files.check_replaceable(path)
     out: list[UpdateResult] = []
     for case, frames in rendered:
         for f, arr in zip(case.frames, frames):
@@ -269,7 +322,10 @@ def update(cases: Sequence[Case], *, force: bool = False, timeout: float | None 
                     cmp = compare.compare(old, arr, case.tolerance)
                     identical = cmp.metrics is not None and np.array_equal(
                         compare.rgb(old), compare.rgb(arr))
-                    if identical:
+                    problem = sidecar_problem(ref)
+                    if problem is not None:  # the pixels may be right, their record is not
+                        res = UpdateResult(case, f, "changed", was=problem)
+                    elif identical:
                         res = UpdateResult(case, f, "unchanged", cmp)
                     elif cmp.passed and not force:
                         res = UpdateResult(case, f, "kept", cmp)

@@ -9,6 +9,7 @@ each frame's reference PNG (``<references>/<case>_<tag>.png``). Every mistake in
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -18,7 +19,8 @@ from typing import Any, Iterable, Sequence
 from shadertoy_cli.chapters import CHAPTER_TOML, ChapterMeta, read_chapter_meta
 from shadertoy_cli.golden import compare
 from shadertoy_cli.errors import InputError, ShaderNotFound, UsageError
-from shadertoy_cli.frame import DEFAULT_FPS, MAX_SIZE, FrameInputs, mouse_uniform, single_frame
+from shadertoy_cli.frame import (DEFAULT_FPS, FLOAT32_MAX, MAX_FPS, MAX_IFRAME, MAX_SIZE,
+                                 MIN_FPS, FrameInputs, mouse_uniform, single_frame)
 from shadertoy_cli.shader import locate
 from shadertoy_cli.tomlfile import TomlFile, read_toml
 
@@ -31,6 +33,8 @@ SKIP_DIRS = frozenset({"node_modules", "__pycache__", "venv", "build", "dist", "
                        "site-packages", DEFAULT_RESULTS})
 REFERENCE_DIR = "golden"
 DEFAULT_SIZE = (320, 180)
+#: the largest iTime a case may list: its iFrame must fit a 32-bit int even at 1000 fps
+MAX_TIME = MAX_IFRAME / MAX_FPS
 
 #: keys of a case (and of ``[defaults]`` / a chapter's ``[golden]``, less name and shader)
 FRAME_KEYS = ("size", "times", "frames", "fps", "mouse")
@@ -117,7 +121,8 @@ def _chapter_meta(folder: Path) -> ChapterMeta | None:
 
 
 def _number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A TOML number that is finite (TOML can write inf and nan)."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _check_keys(table: dict[str, Any], allowed: Sequence[str], where: _Where) -> None:
@@ -139,27 +144,29 @@ def _frame_settings(table: dict[str, Any], where: _Where) -> dict[str, Any]:
         out["size"] = (v[0], v[1])
     if "fps" in table:
         v = table["fps"]
-        if not _number(v) or v <= 0:
-            raise where.error("fps", f"{where.label}: fps must be a number > 0, got {v!r}")
+        if not _number(v) or not MIN_FPS <= v <= MAX_FPS:
+            raise where.error("fps", f"{where.label}: fps must be a number from {MIN_FPS:g} to "
+                                     f"{MAX_FPS:g}, got {v!r}")
         out["fps"] = float(v)
     if "times" in table:
         v = table["times"]
-        if not (isinstance(v, list) and all(_number(x) and x >= 0 for x in v)):
+        if not (isinstance(v, list) and all(_number(x) and 0 <= x <= MAX_TIME for x in v)):
             raise where.error("times", f"{where.label}: times must be a list of iTime values "
-                                       f">= 0, got {v!r}")
+                                       f"from 0 to {MAX_TIME:g}, got {v!r}")
         out["times"] = [float(x) for x in v]
     if "frames" in table:
         v = table["frames"]
         if not (isinstance(v, list) and all(isinstance(x, int) and not isinstance(x, bool)
-                                            and x >= 0 for x in v)):
+                                            and 0 <= x <= MAX_IFRAME for x in v)):
             raise where.error("frames", f"{where.label}: frames must be a list of iFrame "
-                                        f"numbers >= 0, got {v!r}")
+                                        f"numbers from 0 to {MAX_IFRAME}, got {v!r}")
         out["frames"] = list(v)
     if "mouse" in table:
         v = table["mouse"]
-        if not (isinstance(v, list) and len(v) in (2, 4) and all(_number(x) for x in v)):
+        if not (isinstance(v, list) and len(v) in (2, 4) and all(
+                _number(x) and abs(x) <= FLOAT32_MAX for x in v)):
             raise where.error("mouse", f"{where.label}: mouse must be [x, y] (button held "
-                                       f"there) or [x, y, cx, cy], got {v!r}")
+                                       f"there) or [x, y, cx, cy] of finite numbers, got {v!r}")
         out["mouse"] = mouse_uniform(v)
     tol: dict[str, Any] = {}
     for key in compare.TOLERANCE_KEYS:

@@ -21,9 +21,30 @@ from shadertoy_cli.golden import compare
 
 from shadertoy_cli.golden import manifest as golden_manifest
 from shadertoy_cli.golden import check as core
-from shadertoy_cli.frame import DEFAULT_FPS, mouse_uniform
-from shadertoy_cli.errors import ShadertoyError
+from shadertoy_cli.frame import (DEFAULT_FPS, MAX_FPS, MAX_IFRAME, MIN_FPS, check_number,
+                                 mouse_uniform)
+from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.shader import locate
+
+
+#: the references ``--update-goldens`` wrote (or left), reported at the end of the session
+_UPDATES = pytest.StashKey[list]()
+
+
+def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: Any) -> None:
+    """With ``--update-goldens``: every reference added or changed, then the counts, as
+    ``shadertoy golden update`` reports them."""
+    results = config.stash.get(_UPDATES, None)
+    if results is None:
+        return
+    terminalreporter.section("golden references")
+    counts: dict[str, int] = {}
+    for res in results:
+        counts[res.status] = counts.get(res.status, 0) + 1
+        if res.status != "unchanged":
+            terminalreporter.write_line(res.describe())
+    terminalreporter.write_line(", ".join(f"{counts.get(k, 0)} {k}" for k in (
+        "added", "changed", "kept", "unchanged")))
 
 
 def pytest_addoption(parser: Any) -> None:
@@ -59,6 +80,14 @@ class GoldenFixture:
                             f"(known: {', '.join(compare.TOLERANCE_KEYS)})")
         times = [*times, *([time] if time is not None else [])]
         frames = [*frames, *([frame] if frame is not None else [])]
+        fps = check_number("fps", fps, minimum=MIN_FPS, maximum=MAX_FPS)
+        times = [check_number("time", t, maximum=golden_manifest.MAX_TIME) for t in times]
+        for n in frames:
+            if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= MAX_IFRAME:
+                raise UsageError(f"frame must be an int from 0 to {MAX_IFRAME}, got {n!r}")
+        for key, v in tolerance.items():
+            if v is not False:
+                check_number(key, v)
         specs = [core.FrameSpec(time=float(t), fps=fps) for t in times]
         specs += [core.FrameSpec(frame=int(n), fps=fps) for n in frames]
         if not specs:
@@ -70,7 +99,10 @@ class GoldenFixture:
                 name += f"-{self._calls}"
         spec = str(locate(shader, base=self._base))
         refs = Path(references) if references is not None else Path(golden_manifest.REFERENCE_DIR)
-        m = mouse_uniform(mouse) if mouse is not None else (0.0, 0.0, 0.0, 0.0)
+        try:
+            m = mouse_uniform(mouse) if mouse is not None else (0.0, 0.0, 0.0, 0.0)
+        except ValueError as e:
+            raise UsageError(f"mouse: {e}") from None
         tol = compare.Tolerance().updated(
             {k: (None if v is False else v) for k, v in tolerance.items()})
         return core.Case(name=name, shader=spec, size=(int(size[0]), int(size[1])),
@@ -83,14 +115,17 @@ class GoldenFixture:
         """Render ``shader`` (a path beside the test file, or a chapter) and compare each frame
         with its reference. Keywords: ``name``, ``time``/``times``, ``frame``/``frames``,
         ``fps``, ``size``, ``mouse``, ``references`` and the tolerance keys of a manifest."""
+        error: str | None = None
         try:
             case = self.case(shader, **kwargs)
             if self._update:
-                core.update([case])
+                self._request.config.stash.setdefault(_UPDATES, []).extend(core.update([case]))
                 return
             arrays = core.render_case(case)
         except ShadertoyError as e:
-            pytest.fail(str(e), pytrace=False)
+            error = str(e)
+        if error is not None:  # failed outside the handler: the error is shown once, unchained
+            pytest.fail(error, pytrace=False)
         failed = [core.check_frame(case, f, a, self._results)
                   for f, a in zip(case.frames, arrays)]
         failed = [r for r in failed if not r.passed]

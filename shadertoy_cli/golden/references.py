@@ -8,6 +8,7 @@ reference is never half-written.
 from __future__ import annotations
 
 import json
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -16,7 +17,7 @@ import numpy as np
 
 from shadertoy_cli import __version__
 
-from shadertoy_cli.media import output
+from shadertoy_cli.media import output, reading
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError
 from shadertoy_cli.golden.manifest import Case, FrameSpec
 
@@ -25,11 +26,8 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 def read_reference(path: Path) -> np.ndarray:
     """A reference PNG as an (h, w, c) uint8 array; raises InputError when it is not one."""
-    try:
-        with open(path, "rb") as f:
-            head = f.read(8)
-    except OSError as e:
-        raise InputError(f"cannot read the reference: {e.strerror or e}", path=path) from None
+    with reading.open_regular(path, "the reference") as (f, _size):
+        head = f.read(8)
     if head != PNG_SIGNATURE:
         raise InputError("the reference is not a PNG file", path=path)
     try:
@@ -45,12 +43,39 @@ def sidecar_path(reference: Path) -> Path:
     return reference.with_suffix(".json")
 
 
-def read_sidecar(reference: Path) -> dict[str, Any] | None:
+#: a sidecar is a few hundred bytes; one over this is not ours
+MAX_SIDECAR_BYTES = 1 << 20
+
+
+def _load_sidecar(reference: Path) -> tuple[dict[str, Any] | None, str | None]:
+    """(the sidecar's data, None), (None, None) when there is none, or (None, what is wrong)."""
+    path = sidecar_path(reference)
+    if not os.path.lexists(path):
+        return None, None
     try:
-        data = json.loads(sidecar_path(reference).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
+        data = json.loads(reading.read_regular(path, MAX_SIDECAR_BYTES, "the sidecar"
+                                               ).decode("utf-8"))
+    except ShadertoyError as e:
+        return None, e.message
+    except UnicodeDecodeError:
+        return None, "the sidecar is not UTF-8 text"
+    except ValueError as e:
+        return None, f"the sidecar is not valid JSON ({e})"
+    if not isinstance(data, dict):
+        return None, "the sidecar is not a JSON object"
+    return data, None
+
+
+def read_sidecar(reference: Path) -> dict[str, Any] | None:
+    """The reference's sidecar, or None when it has none or it cannot be read (see
+    :func:`sidecar_problem`)."""
+    return _load_sidecar(reference)[0]
+
+
+def sidecar_problem(reference: Path) -> str | None:
+    """What is wrong with the reference's sidecar (a corrupt or unreadable JSON), or None when
+    it is fine or absent (a hand-made reference may have none)."""
+    return _load_sidecar(reference)[1]
 
 
 def renderer_name(gl: dict[str, str]) -> str:
