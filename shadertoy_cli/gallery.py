@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
 from shadertoy_cli.media import output
 from shadertoy_cli.chapters import list_chapters
-from shadertoy_cli.errors import ShadertoyError
+from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.frame import single_frame
 from shadertoy_cli.render.api import render_frame
 from shadertoy_cli.shader import load_folder
@@ -16,12 +17,18 @@ from shadertoy_cli.shader import load_folder
 LABEL_H = 22
 GAP = 6
 BG = (24, 24, 28)
+SHEET_EXTENSIONS = (".png", ".jpg", ".jpeg")
 
 
 def contact_sheet(path: str, *, size: tuple[int, int] = (320, 180), columns: int = 4) -> str:
     """Render each chapter's still at ``size`` and write them as a labelled grid to ``path``."""
     from PIL import Image, ImageDraw, ImageFont
 
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in SHEET_EXTENSIONS:
+        raise UsageError(f"{path!r}: a contact sheet is a PNG or JPEG (.png, .jpg, .jpeg), not "
+                         f"{ext or 'a file without an extension'}")
+    output.check_target(output.OutputSpec(path, "still", ext))
     chapters = list_chapters()
     if not chapters:
         raise ShadertoyError("no chapters found")

@@ -388,6 +388,26 @@ def test_precheck_raises_the_lint_messages():
                             "    #version 300 es")
 
 
+def test_render_blames_recursion_on_the_users_line_as_lint_does(tmp_path):
+    """Mesa's "function `float f(float)' has static recursion" has no line: render maps it to
+    the function's definition, in lint's words (it blamed `<shadertoy wrapper>`)."""
+    f = write(tmp_path / "s.glsl", "// mutual recursion through a prototype\n"
+              "float g(float x);\n"
+              "float f(float x) { return g(x); }\n"
+              "float g(float x) { return f(x); }\n" + MAIN.replace("vec4(1.0)", "vec4(f(1.0))"))
+    lint_line = (f"{f}:3:7: error: recursion is not allowed in GLSL ES: `f` calls `g`, which "
+                 "leads back to it")
+    assert gcc_lines(run(str(f)).stdout) == [lint_line]
+    r = CliRunner().invoke(cli, ["render", str(f), "-o", str(tmp_path / "o.png"), "--size",
+                                 "2x2"])
+    assert r.exit_code == 1
+    assert "<shadertoy wrapper>" not in r.stderr
+    assert lint_line in gcc_lines(r.stderr)
+    assert set(gcc_lines(r.stderr)) <= {lint_line, (
+        f"{f}:4:7: error: recursion is not allowed in GLSL ES: `g` calls `f`, which leads "
+        "back to it")}
+
+
 def test_render_fails_early_with_the_same_message(tmp_path):
     f = write(tmp_path / "s.glsl", "uniform float iTime;\n" + MAIN)
     r = CliRunner().invoke(cli, ["render", str(f), "-o", str(tmp_path / "o.png")])

@@ -302,3 +302,11 @@ class _Full:
 
     def close(self):
         pass
+
+
+def test_a_contact_sheet_is_png_or_jpeg(tmp_path):
+    r = run("chapters", "sheet", "-o", str(tmp_path / "x.bmp"))
+    assert (r.exit_code, r.output.splitlines()[-1]) == (
+        2, f"Error: '{tmp_path / 'x.bmp'}': a contact sheet is a PNG or JPEG (.png, .jpg, "
+           ".jpeg), not .bmp")
+    assert listing(tmp_path) == []

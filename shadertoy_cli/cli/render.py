@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import sys
-from typing import Any
+import time
+from typing import Any, Callable
 
 import click
 
@@ -75,23 +76,38 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
         timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init, stand_in=stand_in,
     )
-    show_progress = sys.stderr.isatty()
-    bar_ctx: Any = None
-
-    def progress(done: int, total: int) -> None:
-        nonlocal bar_ctx
-        if not show_progress or total <= 1:
-            return
-        if bar_ctx is None:
-            bar_ctx = click.progressbar(length=total, label="rendering", file=sys.stderr)
-            bar_ctx.__enter__()
-        bar_ctx.update(1)
-        if done == total:
-            bar_ctx.__exit__(None, None, None)
-
-    written = jobs.run_render(job, progress=progress, stdout=sys.stdout.buffer)
+    written = jobs.run_render(job, progress=Progress(sys.stderr), stdout=sys.stdout.buffer)
     for path in written:
         click.echo(path, err=True)
+
+
+class Progress:
+    """``progress(done, total)`` for a render of several frames: on a terminal a bar, drawn
+    from the start (``done`` = 0); piped or in CI a line every :attr:`EVERY_S` seconds, so a
+    long render shows it is alive while a short one stays quiet."""
+
+    EVERY_S = 5.0
+
+    def __init__(self, stream: Any, clock: Callable[[], float] = time.monotonic):
+        self.stream, self.clock = stream, clock
+        self.tty = stream.isatty()
+        self.bar: Any = None
+        self.last = clock()
+
+    def __call__(self, done: int, total: int) -> None:
+        if total <= 1:
+            return
+        if self.tty:
+            if self.bar is None:
+                self.bar = click.progressbar(length=total, label="rendering", file=self.stream)
+                self.bar.__enter__()
+            self.bar.update(done - self.bar.pos)
+            if done == total:
+                self.bar.__exit__(None, None, None)
+        elif done and done < total and self.clock() - self.last >= self.EVERY_S:
+            self.last = self.clock()
+            click.echo(f"rendering: {done}/{total} frames ({100 * done // total}%)",
+                       file=self.stream)
 
 
 # --- info -----------------------------------------------------------------------------------

@@ -120,8 +120,54 @@ def _write_uniform(u: Any, name: str, value: object) -> None:
         u.value = value
 
 
-def compile_program(ctx: Any, assembled: Assembled) -> Any:
-    """A GL program for an assembled pass; compile errors as diagnostics at the user's lines."""
+#: Mesa's line-less link error for a function in a call cycle
+_RECURSION_RE = re.compile(r"function `[^`']*?\b([A-Za-z_]\w*)\s*\([^`']*' has static recursion")
+
+
+def map_recursion(diags: list[Diagnostic], passes: list[Pass]) -> list[Diagnostic]:
+    """Mesa's "function `float f(float)' has static recursion" carries no line: put it where
+    ``shadertoy lint`` puts glslang's, at the function's definition in the user's own file,
+    in lint's words. ``passes``: the user code compiled in (Common first, then the pass)."""
+    from shadertoy_cli.checks.analysis import Analysis, is_word
+
+    names = [m.group(1) for d in diags if d.line is None
+             and (m := _RECURSION_RE.search(d.message))]
+    if not names:
+        return diags
+    analyses = [Analysis(p, after_common=i > 0) for i, p in enumerate(passes)]
+    out: list[Diagnostic] = []
+    for d in diags:
+        m = _RECURSION_RE.search(d.message) if d.line is None else None
+        found = None
+        if m is not None:
+            name = m.group(1)
+            for a in analyses:
+                if name in a.functions:
+                    found = a, name
+        if found is None:
+            out.append(d)
+            continue
+        a, name = found
+        callee = None
+        for lo, hi in a.functions[name]:
+            body = a.statements[lo:hi]
+            for other in sorted(names, key=lambda n: n == name):  # another in the cycle first
+                i = body.find(other + "(")
+                while i >= 0 and i > 0 and is_word(body[i - 1]):
+                    i = body.find(other + "(", i + 1)
+                if i >= 0 and callee is None:
+                    callee = other
+        how = f"`{name}` calls `{callee or name}`, which leads back to it"
+        line, col = a.position(a.definitions[name])
+        out.append(Diagnostic(a.pass_.path, line, col, "error",
+                              f"recursion is not allowed in GLSL ES: {how}", None,
+                              a.line_text(line)))
+    return out
+
+
+def compile_program(ctx: Any, assembled: Assembled, passes: list[Pass] | None = None) -> Any:
+    """A GL program for an assembled pass; compile errors as diagnostics at the user's lines
+    (``passes``, the user code in it, lets a line-less link error find its function)."""
     import moderngl
 
     try:
@@ -132,6 +178,8 @@ def compile_program(ctx: Any, assembled: Assembled) -> Any:
             text = str(e).strip()
             diags = [Diagnostic(assembled.wrapper_path, None, None, "error",
                                 text.splitlines()[-1] if text else "compile failed")]
+        if passes:
+            diags = map_recursion(diags, passes)
         raise CompileError(diags) from None
 
 
@@ -220,8 +268,8 @@ class Renderer(GLOwner):
             raise
 
     # -- construction ------------------------------------------------------------------------
-    def _compile(self, assembled: Assembled) -> Any:
-        return self._keep(compile_program(self.ctx, assembled))
+    def _compile(self, assembled: Assembled, passes: list[Pass] | None = None) -> Any:
+        return self._keep(compile_program(self.ctx, assembled, passes))
 
     def _build(self) -> None:
         quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
@@ -239,7 +287,7 @@ class Renderer(GLOwner):
         for p in drawn:
             assembled = assemble(p, self.shader.common, zero_init=self.zero_init)
             try:
-                prog = self._compile(assembled)
+                prog = self._compile(assembled, [c for c in (self.shader.common, p) if c])
             except CompileError as e:
                 errors += e.diagnostics
                 continue
@@ -489,7 +537,8 @@ class SoundRenderer(GLOwner):
             if problem is not None:
                 raise CompileError([problem])
             self.assembled = assemble(sound, shader.common)
-            self.program = self._keep(compile_program(self.ctx, self.assembled))
+            self.program = self._keep(compile_program(
+                self.ctx, self.assembled, [c for c in (shader.common, sound) if c]))
             quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
             self.vbo = self._keep(self.ctx.buffer(quad.tobytes()))
             self.vao = self._keep(self.ctx.vertex_array(self.program, [(self.vbo, "2f", "pos")]))
