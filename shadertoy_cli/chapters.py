@@ -103,8 +103,8 @@ def _check(toml: TomlFile) -> None:
 def read_chapter_meta(folder: Path) -> ChapterMeta | None:
     """The ``chapter.toml`` of ``folder``, or None when it has none."""
     path = Path(folder) / CHAPTER_TOML
-    if not path.is_file():
-        return None
+    if not os.path.lexists(path) or path.is_dir():
+        return None  # (one that exists but cannot be read is an error, not ignored)
     toml = read_toml(path)
     _check(toml)
     return ChapterMeta(toml)

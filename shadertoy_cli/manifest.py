@@ -212,8 +212,8 @@ def _script(r: _Reader, value: Any) -> tuple[list[MouseEvent], list[KeyEvent]]:
 def load_shader_manifest(folder: Path) -> ShaderManifest | None:
     """The folder's ``shadertoy.toml``, or None when it has none."""
     path = folder / MANIFEST_NAME
-    if not path.is_file():
-        return None
+    if not os.path.lexists(path):
+        return None  # (one that exists but cannot be read is an error, not ignored)
     return _parse(read_toml(path), folder)
 
 

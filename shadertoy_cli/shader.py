@@ -7,14 +7,17 @@ with the :class:`Shader` loaded from it, so no caller reads them again.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 from shadertoy_cli.chapters import ChapterMeta, find_chapter, read_chapter_meta
 from shadertoy_cli.errors import InputError, ShaderNotFound
-from shadertoy_cli.manifest import ShaderManifest, load_shader_manifest
-from shadertoy_cli.passes import PASS_FILES, RENDER_ORDER, Pass, PassKind
+from shadertoy_cli.manifest import MANIFEST_NAME, ShaderManifest, load_shader_manifest
+from shadertoy_cli.media.reading import kind_of
+from shadertoy_cli.passes import PASS_FILES, RENDER_ORDER, InputKind, Pass, PassKind
 
 #: A shader file larger than this is refused (the site's editor would choke long before).
 MAX_SOURCE_BYTES = 1 << 20
@@ -56,7 +59,11 @@ class Shader:
 def read_source(path: Path) -> str:
     """A GLSL file's text, refusing what is not a shader source with one clear line."""
     try:
-        size = path.stat().st_size
+        st = path.stat()
+        if not stat.S_ISREG(st.st_mode) and not stat.S_ISDIR(st.st_mode):
+            raise InputError(f"cannot read: {kind_of(st.st_mode)}, not a regular file",
+                             path=path)
+        size = st.st_size
         if size > MAX_SOURCE_BYTES:
             raise InputError(f"file is {size} bytes; a shader source is at most "
                              f"{MAX_SOURCE_BYTES} bytes", path=path)
@@ -87,6 +94,8 @@ def load_folder(folder: Path) -> Shader:
     manifest = load_shader_manifest(folder)
     for name, (kind, filename) in PASS_FILES.items():
         f = folder / filename
+        if os.path.lexists(f) and not f.is_file():  # a FIFO, a device, a broken link: say so
+            read_source(f)
         if f.is_file():
             channels = manifest.channels.get(name, (None,) * 4) if manifest else (None,) * 4
             passes[name] = Pass(name, kind, read_source(f), str(f), channels)
@@ -102,6 +111,27 @@ def load_folder(folder: Path) -> Shader:
     if title is None and manifest:
         title = manifest.meta.get("name")
     return Shader(passes, str(folder), title, manifest, chapter)
+
+
+def input_files(shader: Shader) -> list[str]:
+    """Every file reading ``shader`` took or a render of it reads: its pass files, its
+    manifests and the media its channels bind (each face of a cubemap folder)."""
+    paths = [p.path for p in shader.passes.values()]
+    if shader.manifest is not None:
+        paths.append(os.path.join(shader.path, MANIFEST_NAME))
+    if shader.chapter is not None:
+        paths.append(str(shader.chapter.path))
+    for p in shader.passes.values():
+        for ch in p.channels:
+            if ch is None or ch.kind not in (InputKind.TEXTURE, InputKind.CUBEMAP,
+                                             InputKind.VOLUME):
+                continue
+            if os.path.isdir(ch.source):
+                with contextlib.suppress(OSError):
+                    paths += [str(f) for f in sorted(Path(ch.source).iterdir())]
+            else:
+                paths.append(ch.source)
+    return paths
 
 
 def locate(spec: str | os.PathLike[str], base: Path | None = None) -> Path:

@@ -9,7 +9,9 @@ say on which line a key is (:meth:`TomlFile.line_of`).
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +23,10 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from shadertoy_cli.errors import InputError
+from shadertoy_cli.media.reading import kind_of
+
+#: the largest TOML file read (a manifest of a few hundred lines is a few KiB)
+MAX_TOML_BYTES = 1 << 20
 
 # tomllib (3.11-3.13) and tomli end the message with the place; 3.14 also gives it as attributes
 _PLACE_RE = re.compile(r"\s*\(at line (\d+), column (\d+)\)$")
@@ -85,6 +91,12 @@ def read_toml(path: str | Path, error: type[InputError] = InputError) -> TomlFil
     """The TOML file at ``path``; an unreadable file or a syntax error raises ``error``."""
     path = Path(path)
     try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):  # a FIFO would block, /dev/zero would never end
+            raise error(f"cannot read: {kind_of(st.st_mode)}, not a regular file", path=str(path))
+        if st.st_size > MAX_TOML_BYTES:
+            raise error(f"file is {st.st_size} bytes; a manifest is at most {MAX_TOML_BYTES} "
+                        "bytes", path=str(path))
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
         raise error("not a text file (invalid UTF-8)", path=str(path)) from None

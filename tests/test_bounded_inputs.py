@@ -224,3 +224,41 @@ def test_a_render_honours_the_cap_from_the_environment(tmp_path):
     p = shadertoy("render", str(d), "-o", str(out), "--size", "2x2",
                   env={reading.MAX_INPUT_ENV: "2K"})
     assert p.returncode == 0, p.stderr
+
+
+# --- shader sources and manifests: the same rules ---------------------------------------------
+
+def test_a_manifest_that_is_a_device_is_refused_not_read_forever(tmp_path):
+    r = run("golden", "check", "/dev/zero")
+    assert r.exit_code == 2
+    assert r.output == "/dev/zero: error: cannot read: a character device, not a regular file\n"
+
+
+@pytest.mark.parametrize("name", ["image.glsl", "shadertoy.toml", "chapter.toml"])
+def test_a_fifo_in_a_shader_folder_is_named_not_skipped(tmp_path, name):
+    d = tmp_path / "s"
+    d.mkdir()
+    if name != "image.glsl":
+        (d / "image.glsl").write_text("void mainImage(out vec4 c, in vec2 f) { c = vec4(1); }\n")
+    os.mkfifo(d / name)
+    r = run("render", str(d), "-o", str(tmp_path / "x.png"))
+    assert (r.exit_code, r.output) == (1, f"{d / name}: error: cannot read: a FIFO (named "
+                                          "pipe), not a regular file\n")
+
+
+def test_an_unreadable_folder_fails_the_golden_search(tmp_path, monkeypatch):
+    from shadertoy_cli.golden import manifest as golden_manifest
+
+    real = os.walk
+
+    def walk(top, onerror=None, **kw):  # as os.walk reports a folder it may not list
+        for item in real(top, onerror=onerror, **kw):
+            yield item
+            if onerror is not None:
+                onerror(PermissionError(13, "Permission denied", str(tmp_path / "locked")))
+
+    monkeypatch.setattr(golden_manifest.os, "walk", walk)
+    r = run("golden", "check", str(tmp_path))
+    assert (r.exit_code, r.output) == (1, f"{tmp_path / 'locked'}: error: cannot read this "
+                                          "folder (Permission denied), so the golden cases in "
+                                          "it cannot be found\n")

@@ -310,3 +310,14 @@ def test_a_contact_sheet_is_png_or_jpeg(tmp_path):
         2, f"Error: '{tmp_path / 'x.bmp'}': a contact sheet is a PNG or JPEG (.png, .jpg, "
            ".jpeg), not .bmp")
     assert listing(tmp_path) == []
+
+
+def test_export_may_not_write_over_the_folder_it_exports(tmp_path):
+    d = tmp_path / "f"
+    d.mkdir()
+    (d / "image.glsl").write_text(FLAT)
+    r = run("export", str(d), "-o", str(d / "image.glsl"))
+    assert (r.exit_code, r.output.splitlines()[-1]) == (
+        2, f"Error: -o {d / 'image.glsl'} would overwrite {d / 'image.glsl'}, a file of the "
+           "folder being exported; choose another output")
+    assert (d / "image.glsl").read_text() == FLAT

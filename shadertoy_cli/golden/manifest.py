@@ -304,7 +304,12 @@ def discover(root: Path) -> list[Path]:
     ``root``, in the order pytest would collect them (depth first, by name); hidden folders and
     :data:`SKIP_DIRS` (environments, build and tool output) are not searched."""
     found: list[Path] = []
-    for folder, dirs, files in os.walk(root):
+
+    def unreadable(e: OSError) -> None:  # os.walk would skip it, and its checks, silently
+        raise InputError(f"cannot read this folder ({e.strerror or e}), so the golden cases in "
+                         "it cannot be found", path=e.filename)
+
+    for folder, dirs, files in os.walk(root, onerror=unreadable):
         dirs[:] = sorted(d for d in dirs if not d.startswith(".") and d not in SKIP_DIRS
                          and not d.endswith(".egg-info"))
         here = Path(folder)

@@ -12,7 +12,6 @@ import re
 import shutil
 import subprocess
 from dataclasses import dataclass
-from pathlib import Path
 from typing import BinaryIO, Callable, Iterator
 
 import numpy as np
@@ -26,13 +25,11 @@ from shadertoy_cli.errors import InputError, OutputError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
                                  frame_count, mouse_uniform, single_frame, timeline)
-from shadertoy_cli.manifest import MANIFEST_NAME
-from shadertoy_cli.passes import InputKind
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS)
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
                                       needs_history, plan_frames, render_sound_blocks)
-from shadertoy_cli.shader import Shader, load_shader
+from shadertoy_cli.shader import Shader, input_files, load_shader
 
 DEFAULT_SIZE = (640, 360)
 DEFAULT_GIF_FPS = 30.0
@@ -180,32 +177,13 @@ def resolve(job: RenderJob) -> ResolvedJob:
     return ResolvedJob(shader, spec, size, frames, emit, fps)
 
 
-def shader_inputs(shader: Shader) -> list[str]:
-    """Every file the render of ``shader`` reads: its pass files, manifests and media."""
-    paths = [p.path for p in shader.passes.values()]
-    if shader.manifest is not None:
-        paths.append(os.path.join(shader.path, MANIFEST_NAME))
-    if shader.chapter is not None:
-        paths.append(str(shader.chapter.path))
-    for p in shader.passes.values():
-        for ch in p.channels:
-            if ch is None or ch.kind not in (InputKind.TEXTURE, InputKind.CUBEMAP,
-                                             InputKind.VOLUME):
-                continue
-            if os.path.isdir(ch.source):
-                paths += [str(f) for f in sorted(Path(ch.source).iterdir())]
-            else:
-                paths.append(ch.source)
-    return paths
-
-
 def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
     """Refuse an output that would overwrite one of the render's own inputs (``-o s.png``
     where s.png is the shader, a texture it reads, or the --stand-in image)."""
     spec = r.spec
     if spec.kind == "stdout":
         return
-    inputs = shader_inputs(r.shader) + ([job.stand_in] if job.stand_in else [])
+    inputs = input_files(r.shader) + ([job.stand_in] if job.stand_in else [])
     real = {os.path.realpath(p): p for p in inputs if os.path.exists(p)}
     if spec.kind == "sequence":
         head, name = os.path.split(spec.target)

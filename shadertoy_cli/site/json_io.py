@@ -21,13 +21,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from shadertoy_cli.errors import InputError, OutputError, format_message
+from shadertoy_cli.errors import InputError, OutputError, UsageError, format_message
 from shadertoy_cli.media import reading
 from shadertoy_cli.site import folder as site_folder
 from shadertoy_cli.manifest import OFFLINE_MEDIA, ShaderManifest
 from shadertoy_cli.passes import (BUFFERS, CUBE_A, PASS_FILES, ChannelInput, InputKind, PassKind,
                                   Sampler)
-from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, load_folder
+from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, input_files, load_folder
 
 MAX_JSON_BYTES = 16 << 20
 MAX_PASSES = 8
@@ -597,7 +597,13 @@ def export_folder(folder: str | os.PathLike[str], output: str | os.PathLike[str]
     f = Path(folder)
     if not f.is_dir():
         raise InputError("not a shader folder", path=f)
-    data = shader_to_json(load_folder(f), Path(os.path.abspath(f)).name)
+    shader = load_folder(f)
+    target = os.path.realpath(output)
+    clash = next((p for p in input_files(shader) if os.path.realpath(p) == target), None)
+    if clash is not None:
+        raise UsageError(f"-o {output} would overwrite {clash}, a file of the folder being "
+                         "exported; choose another output")
+    data = shader_to_json(shader, Path(os.path.abspath(f)).name)
     text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
     with atomic_path(output) as tmp:
         Path(tmp).write_text(text, encoding="utf-8")
