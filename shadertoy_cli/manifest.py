@@ -190,6 +190,10 @@ def _script(r: _Reader, value: Any) -> tuple[list[MouseEvent], list[KeyEvent]]:
     if not isinstance(value, dict) or set(value) - {"mouse", "keys"}:
         raise r.fail("[script] takes only mouse = [[frame, x, y, down], ...] and "
                      "keys = [[frame, keyCode, down], ...]", r"^\s*\[script\]")
+    for key, form in (("mouse", "[[frame, x, y, down], ...]"),
+                      ("keys", "[[frame, keyCode, down], ...]")):
+        if not isinstance(value.get(key, []), list):
+            raise r.fail(f"[script] {key} must be a list like {form}", rf"^\s*{key}\s*=")
     mouse = []
     for ev in value.get("mouse", []):
         if not (isinstance(ev, list) and len(ev) == 4 and isinstance(ev[0], int)

@@ -222,7 +222,7 @@ def read_image(path: str | os.PathLike[str], *, max_side: int | None = None) -> 
     import OpenImageIO as oiio
 
     st = reading.stat_regular(path, "image")
-    reading.check_decoded_size(st.st_size, "the file", path)
+    reading.check_decoded_size(st.st_size, "the file", path, verb="is")
     with _quiet_stderr() as said:
         inp = oiio.ImageInput.open(str(path))
     if inp is None:

@@ -71,12 +71,13 @@ def format_bytes(n: int) -> str:
     return f"{n} bytes"
 
 
-def check_decoded_size(nbytes: int, what: str, path: str | os.PathLike[str]) -> None:
+def check_decoded_size(nbytes: int, what: str, path: str | os.PathLike[str],
+                       verb: str = "decodes to") -> None:
     """Refuse an input whose decoded data (``what``: "a 9000x9000 RGBA float image") would be
-    over :func:`max_input_bytes`."""
+    over :func:`max_input_bytes` (``verb``: "is" for the file itself)."""
     cap = max_input_bytes()
     if nbytes > cap:
-        raise InputError(f"{what} decodes to {nbytes} bytes, over the {format_bytes(cap)} an "
+        raise InputError(f"{what} {verb} {nbytes} bytes, over the {format_bytes(cap)} an "
                          f"input may take (set ${MAX_INPUT_ENV} to allow more)", path=path)
 
 

@@ -1,0 +1,346 @@
+"""The standing bad-input harness: a table of hostile command lines (issue 12).
+
+Each case gives the command, the exit code it must end with and the first line of its message
+(the first line of stderr that is not click's usage preamble; a trailing ``...`` matches a
+prefix). Every case also holds, without saying so:
+
+- no Python traceback, and no exception escaping the command;
+- the case's folder (``{t}``) is left exactly as it was: every file byte-identical, every link
+  and FIFO still there, nothing new (no output, no temporary file, no lock) - so an output a
+  case names must stay absent. ``changes`` lists what a case may write.
+
+Cases run in this process (click's runner), except those with ``env``: they run as a real
+process with those variables (caps set low so no case needs gigabytes). ``{t}`` is the case's
+folder, ``{shaders}`` the repository's ``shaders/``. Add a row for every bad input found.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import stat
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from shadertoy_cli.cli import cli
+from shadertoy_cli.media.output import write_still
+from shadertoy_cli.media.textures import write_volume
+
+ROOT = Path(__file__).resolve().parent.parent
+SHADERS = ROOT / "shaders"
+SITE = Path(__file__).parent / "site_json_fixtures"
+OK = "void mainImage(out vec4 c, in vec2 f) { c = vec4(f.x / iResolution.x, 0.5, 0.2, 1.0); }\n"
+TEX = "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, vec2(0.5)); }\n"
+VOL = "void mainImage(out vec4 c, in vec2 f) { c = texture(iChannel0, vec3(0.5)); }\n"
+
+
+@dataclass(frozen=True)
+class Bad:
+    id: str
+    args: tuple[str, ...]
+    code: int
+    first: str
+    env: dict[str, str] | None = None
+    stdin: bytes | None = None
+    cwd: str | None = None  # relative to {t}
+    changes: tuple[str, ...] = ()
+    patch: dict[str, object] = field(default_factory=dict)  # "module:attr" -> value
+
+
+def bad(id: str, *args: str, code: int = 1, first: str, **kw) -> Bad:
+    return Bad(id, args, code, first, **kw)
+
+
+NAN = "must be a finite number, got nan"
+USAGE = 2
+CASES = [
+    # --- import: data loss and exposure (items 1, 2) --------------------------------------
+    bad("import --force onto a home folder", "import", "{t}/s.json", "{t}/home", "--force",
+        first="{t}/home: error: --force replaces only a shader folder (pass files, "
+              "shadertoy.toml and the media an import wrote), and this one holds photos/; ..."),
+    bad("import --force onto the current directory", "import", "s.json", ".", "--force",
+        cwd=".", first=".: error: --force will not replace the current directory or a folder "
+                       "holding it"),
+    bad("import --force onto a folder with a stray file", "import", "{t}/s.json", "{t}/shader",
+        "--force", first="{t}/shader: error: --force replaces only a shader folder (pass "
+                         "files, shadertoy.toml and the media an import wrote), and this one "
+                         "holds notes.txt; ..."),
+    bad("import --media symlink to a secret", "import", "{t}/multi.json", "{t}/o", "--media",
+        "{t}/evil", first=f"{{t}}/evil/{'3083c722c0c738cad0f468383167a0d246f91af2bfa373e9c5c094fb8c8413e0.png'}"
+                          ": error: leads to {t}/secret, outside the --media folder {t}/evil; "
+                          "refused (copy the file into it instead)"),
+    bad("import --media a text file named .png", "import", "{t}/multi.json", "{t}/o", "--media",
+        "{t}/fake", first=f"{{t}}/fake/{'3083c722c0c738cad0f468383167a0d246f91af2bfa373e9c5c094fb8c8413e0.png'}"
+                          ": error: is not the image it is bound as: cannot read image: ..."),
+    bad("import from a FIFO with no writer", "import", "{t}/fifo", "{t}/o",
+        patch={"shadertoy_cli.media.reading:STREAM_IDLE_S": 0.2},
+        first="{t}/fifo: error: cannot read the pipe: no data in 0.2 s (is anything writing "
+              "to it?)"),
+    bad("import - with nothing on stdin", "import", "-", "{t}/o", stdin=b"",
+        first="<stdin>: error: empty file, not the site's JSON"),
+    bad("import NaN", "import", "{t}/nan.json", "{t}/o",
+        first="{t}/nan.json: error: invalid JSON: NaN is not a JSON number"),
+    bad("import a directory", "import", "{t}/home", "{t}/o",
+        first="{t}/home: error: is a directory, not a JSON file"),
+    # --- a Sound-only folder cannot make a picture (item 3) -------------------------------
+    bad("Sound-only folder to an existing PNG", "render", "{t}/sound", "-o", "{t}/keep.png",
+        first="{t}/sound: error: has no Image pass (image.glsl), so there is no picture to "
+              "write; render its Sound pass to a .wav"),
+    bad("Sound-only folder to a GIF", "render", "{t}/sound", "-o", "{t}/x.gif", "--frames", "2",
+        first="{t}/sound: error: has no Image pass (image.glsl), so there is no picture to "
+              "write; render its Sound pass to a .wav"),
+    bad("no Sound pass to a WAV", "render", "{t}/ok.glsl", "-o", "{t}/x.wav",
+        first="{t}/ok.glsl: error: has no Sound pass (sound.glsl), so there is no sound to "
+              "write"),
+    # --- unbounded resources (items 4-6) ----------------------------------------------------
+    bad("volume symlinked to /dev/zero", "render", "{t}/zero", "-o", "{t}/x.png",
+        first="{t}/zero/shadertoy.toml:2: error: path 'v.bin' leads (through a symlink) to "
+              "/dev/zero, outside the shader folder; copy the file into the folder"),
+    bad("volume 3 GB with a 2x2x2 header", "render", "{t}/sparse", "-o", "{t}/x.png",
+        "--size", "2x2", first="{t}/sparse/v.bin: error: volume file is longer than its header "
+                               "says: its 2x2x2 header announces 8 bytes of voxels, the file "
+                               "holds 3221225452"),
+    bad("volume over the cap from the environment", "render", "{t}/vol", "-o", "{t}/x.png",
+        "--size", "2x2", env={"SHADERTOY_MAX_INPUT_BYTES": "1K"},
+        first="{t}/vol/v.bin: error: a 8x8x8 volume of 4 channels decodes to 2048 bytes, over "
+              "the 1 KiB an input may take (set $SHADERTOY_MAX_INPUT_BYTES to allow more)"),
+    bad("texture over the cap from the environment", "render", "{t}/tex", "-o", "{t}/x.png",
+        "--size", "2x2", env={"SHADERTOY_MAX_INPUT_BYTES": "512"},
+        first="{t}/tex/t.png: error: a 16x16 image of 4 channels decodes to 1024 bytes, over "
+              "the 512 bytes an input may take (set $SHADERTOY_MAX_INPUT_BYTES to allow more)"),
+    bad("a FIFO as a texture", "render", "{t}/fifotex", "-o", "{t}/x.png", "--size", "2x2",
+        first="{t}/fifotex/t.png: error: cannot read image: a FIFO (named pipe), not a regular "
+              "file"),
+    bad("a FIFO as --stand-in", "render", "{t}/cam", "-o", "{t}/x.png", "--stand-in",
+        "{t}/fifo", first="{t}/fifo: error: cannot read the --stand-in image: a FIFO (named "
+                          "pipe), not a regular file"),
+    bad("a corrupt texture", "render", "{t}/corrupt", "-o", "{t}/x.png", "--size", "2x2",
+        first="{t}/corrupt/t.png: error: cannot read image: ..."),
+    bad("history of 30,000,001 frames", "render", "{shaders}/game-of-life", "-o", "{t}/x.png",
+        "--frame", "30000000", code=USAGE,
+        first="Error: {shaders}/game-of-life: frame 30000000 (iTime 500000 s at 60 fps) of a "
+              "shader with buffers needs 30000001 frames simulated from frame 0; at most 100000 "
+              "(iTime 1666.65 s at this fps)"),
+    bad("WAV of a million seconds", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration",
+        "1e6", code=USAGE, first="Error: --duration must be a finite number more than 0 and "
+                                 "at most 3600, got 1e+06"),
+    bad("WAV of no samples", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration", "1e-9",
+        code=USAGE, first="Error: --duration 1e-09 s is less than one sample at 44100 Hz"),
+    bad("golden.toml that is /dev/zero", "golden", "check", "/dev/zero", code=USAGE,
+        first="/dev/zero: error: cannot read: a character device, not a regular file"),
+    # --- NaN, infinity, ranges (items 10, 11) --------------------------------------------------
+    *[bad(f"{opt} {v}", "render", "{t}/ok.glsl", "-o", "{t}/x" + ext, opt, v, *more,
+          code=USAGE, first=f"Error: Invalid value for '{opt}': {opt} {msg}")
+      for opt, v, ext, more, msg in [
+          ("--time", "nan", ".png", (), NAN), ("--time", "inf", ".png", (), NAN.replace(
+              "nan", "inf")),
+          ("--fps", "nan", ".png", (), NAN), ("--fps", "1e308", ".png", (),
+                                              "must be at most 1000, got 1e+308"),
+          ("--fps", "0", ".png", (), "must be > 0, got 0"),
+          ("--timeout", "nan", ".png", (), NAN),
+          ("--timeout", "1e308", ".png", (), "must be at most 86400, got 1e+308"),
+          ("--compile-timeout", "inf", ".png", (), NAN.replace("nan", "inf")),
+          ("--start", "inf", ".gif", ("--frames", "2"), NAN.replace("nan", "inf")),
+          ("--duration", "nan", ".gif", (), NAN),
+          ("--frame", "2147483648", ".png", (), "must be at most 2147483647, got 2147483648"),
+          ("--frames", "100001", ".gif", (), "must be at most 100000, got 100001"),
+      ]],
+    bad("--mouse nan,inf", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--mouse", "nan,inf",
+        code=USAGE, first="Error: Invalid value for '--mouse': 'nan,inf': iMouse values must be "
+                          "finite numbers (at most 3.4e38 in size, as a float uniform holds)"),
+    bad("--time beyond int32 iFrame", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--time",
+        "4e7", code=USAGE, first="Error: --time 4e+07 at 60 fps gives iFrame 2400000000, beyond "
+                                 "what a GLSL int holds (2147483647)"),
+    bad("--fps 0.0001", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--fps", "0.0001",
+        code=USAGE, first="Error: --fps must be a finite number at least 0.001 and at most "
+                          "1000, got 0.0001"),
+    bad("GIF at 0.001 fps", "render", "{t}/ok.glsl", "-o", "{t}/x.gif", "--fps", "0.001",
+        "--frames", "2", code=USAGE,
+        first="Error: --fps 0.001 is too slow for a GIF: a GIF shows one frame for at most "
+              "655.35 s; use --fps 0.0015 or more"),
+    bad("GIF at 60 fps", "render", "{t}/ok.glsl", "-o", "{t}/x.gif", "--fps", "60",
+        code=USAGE, first="Error: --fps 60 is too fast for a GIF: ..."),
+    bad("golden times = [inf]", "golden", "check", "{t}/golden", code=USAGE,
+        first="{t}/golden/golden.toml:4: error: [[case]] 1 ('x'): times must be a list of "
+              "iTime values from 0 to 2.14748e+06, got [inf]"),
+    bad("golden --timeout nan", "golden", "check", "{t}/golden", "--timeout", "nan",
+        code=USAGE, first="Error: Invalid value for '--timeout': --timeout " + NAN),
+    # --- output names (item 12) --------------------------------------------------------------
+    bad("pattern with %s", "render", "{t}/ok.glsl", "-o", "{t}/f%04d%s.png", "--frames", "2",
+        code=USAGE, first="Error: '{t}/f%04d%s.png': a frame-sequence pattern takes exactly "
+                          "one integer field like %04d in its file name (write %% for a literal "
+                          "%)"),
+    bad("pattern with two fields", "render", "{t}/ok.glsl", "-o", "{t}/f%04d%04d.png",
+        code=USAGE, first="Error: '{t}/f%04d%04d.png': a frame-sequence pattern takes ..."),
+    bad("a 256-byte name", "render", "{t}/ok.glsl", "-o", "{t}/" + "a" * 252 + ".png",
+        first="{t}/" + "a" * 252 + ".png: error: cannot write: the file name is 256 bytes "
+              "long; the file system allows at most 255"),
+    bad("-o onto the shader file", "render", "{t}/img.png", "-o", "{t}/img.png", code=USAGE,
+        first="Error: -o {t}/img.png would overwrite {t}/img.png, which this render reads; "
+              "choose another output"),
+    bad("-o onto a texture the shader reads", "render", "{t}/tex", "-o", "{t}/tex/t.png",
+        code=USAGE, first="Error: -o {t}/tex/t.png would overwrite {t}/tex/t.png, which this "
+                          "render reads; choose another output"),
+    bad("-o a character device", "render", "{t}/ok.glsl", "-o", "{t}/null.png",
+        first="{t}/null.png: error: cannot write: is a character device, not a regular file; "
+              "refusing to replace it (-o - writes to standard output)"),
+    bad("-o a directory", "render", "{t}/ok.glsl", "-o", "{t}/dir.png",
+        first="{t}/dir.png: error: cannot write: is a directory"),
+    bad("-o into a missing folder", "render", "{t}/ok.glsl", "-o", "{t}/none/x.png",
+        first="{t}/none/x.png: error: cannot write: directory {t}/none does not exist"),
+    bad("unknown extension", "render", "{t}/ok.glsl", "-o", "{t}/x.bmp", code=USAGE,
+        first="Error: unknown output extension '.bmp' in '{t}/x.bmp' (use one of ..."),
+    bad("contact sheet as BMP", "chapters", "sheet", "-o", "{t}/x.bmp", code=USAGE,
+        first="Error: '{t}/x.bmp': a contact sheet is a PNG or JPEG (.png, .jpg, .jpeg), not "
+              ".bmp"),
+    bad("export onto its own image.glsl", "export", "{t}/shader", "-o",
+        "{t}/shader/image.glsl", code=USAGE,
+        first="Error: -o {t}/shader/image.glsl would overwrite {t}/shader/image.glsl, a file "
+              "of the folder being exported; choose another output"),
+    # --- shaders and folders that are not what they seem --------------------------------------
+    bad("a FIFO as image.glsl", "render", "{t}/fifopass", "-o", "{t}/x.png",
+        first="{t}/fifopass/image.glsl: error: cannot read: a FIFO (named pipe), not a regular "
+              "file"),
+    bad("a FIFO shader", "render", "{t}/fifo", "-o", "{t}/x.png",
+        first="{t}/fifo: error: not a regular file or folder"),
+    bad("a missing shader", "render", "{t}/none.glsl", "-o", "{t}/x.png",
+        first="{t}/none.glsl: error: no such file, shader folder or chapter (see `shadertoy "
+              "chapters`)"),
+    bad("[script] mouse that is not a list (found by tests/test_fuzz.py)", "render",
+        "{t}/script", "-o", "{t}/x.png",
+        first="{t}/script/shadertoy.toml:2: error: [script] mouse must be a list like "
+              "[[frame, x, y, down], ...]"),
+    bad("lint a FIFO", "lint", "{t}/fifo",
+        first="0 shaders checked: 1 error, 0 warnings"),
+]
+
+
+def _setup(t: Path) -> None:
+    """The folder every case starts from."""
+    (t / "ok.glsl").write_text(OK)
+    (t / "img.png").write_text(OK)  # GLSL in a file named like an image
+    write_still(t / "keep.png", np.full((4, 4, 4), (10, 20, 30, 255), np.uint8))
+    (t / "sound").mkdir()
+    shutil.copy(SHADERS / "sound" / "sound.glsl", t / "sound" / "sound.glsl")
+    shutil.copy(SITE / "sound_media.json", t / "s.json")
+    shutil.copy(SITE / "multipass_api.json", t / "multi.json")
+    (t / "nan.json").write_text('{"Shader": {"renderpass": [{"channel": NaN}]}}')
+    os.mkfifo(t / "fifo")
+    (t / "home" / "photos").mkdir(parents=True)
+    (t / "home" / "thesis.tex").write_text("years of work")
+    (t / "home" / "photos" / "a.jpg").write_bytes(b"\xff\xd8\xff")
+    (t / "shader").mkdir()
+    (t / "shader" / "image.glsl").write_text(OK)
+    (t / "shader" / "notes.txt").write_text("mine")
+    tex_name = "3083c722c0c738cad0f468383167a0d246f91af2bfa373e9c5c094fb8c8413e0.png"
+    (t / "secret").write_text("root:$6$hash")
+    (t / "evil").mkdir()
+    (t / "evil" / tex_name).symlink_to(t / "secret")
+    (t / "fake").mkdir()
+    (t / "fake" / tex_name).write_text("not a picture")
+    for name, toml, code in [("zero", 'volume = "v.bin"', VOL), ("sparse", 'volume = "v.bin"', VOL),
+                             ("vol", 'volume = "v.bin"', VOL), ("tex", 'texture = "t.png"', TEX),
+                             ("fifotex", 'texture = "t.png"', TEX),
+                             ("corrupt", 'texture = "t.png"', TEX),
+                             ("cam", 'media = "webcam"', TEX)]:
+        (t / name).mkdir()
+        (t / name / "image.glsl").write_text(code)
+        (t / name / "shadertoy.toml").write_text(f"[image]\niChannel0 = {{ {toml} }}\n")
+    (t / "zero" / "v.bin").symlink_to("/dev/zero")
+    write_volume(t / "sparse" / "v.bin", np.zeros((2, 2, 2, 1), np.uint8))
+    with open(t / "sparse" / "v.bin", "r+b") as f:
+        f.truncate(3 << 30)  # sparse: no disk is used
+    write_volume(t / "vol" / "v.bin", np.zeros((8, 8, 8, 4), np.uint8))
+    write_still(t / "tex" / "t.png", np.zeros((16, 16, 4), np.uint8))
+    os.mkfifo(t / "fifotex" / "t.png")
+    (t / "corrupt" / "t.png").write_bytes((t / "keep.png").read_bytes()[:40])
+    (t / "fifopass").mkdir()
+    os.mkfifo(t / "fifopass" / "image.glsl")
+    (t / "golden").mkdir()
+    (t / "golden" / "golden.toml").write_text(
+        '[[case]]\nname = "x"\nshader = "../ok.glsl"\ntimes = [inf]\n')
+    (t / "script").mkdir()
+    (t / "script" / "image.glsl").write_text(OK)
+    (t / "script" / "shadertoy.toml").write_text("[script]\nmouse = 1.5\n")
+    (t / "null.png").symlink_to("/dev/null")
+    (t / "dir.png").mkdir()
+
+
+def _state(t: Path) -> dict[str, object]:
+    """Every path under ``t``: a file's bytes, a link's target, or what else it is."""
+    out: dict[str, object] = {}
+    for p in sorted(t.rglob("*")):
+        st = os.lstat(p)
+        key = str(p.relative_to(t))
+        if stat.S_ISLNK(st.st_mode):
+            out[key] = ("link", os.readlink(p))
+        elif stat.S_ISREG(st.st_mode):
+            out[key] = ("file", st.st_size, p.read_bytes() if st.st_size < 1 << 20 else
+                        st.st_mtime_ns)
+        else:
+            out[key] = ("other", stat.S_IFMT(st.st_mode))
+    return out
+
+
+def _message(stderr: str) -> str:
+    """The first line of the message: click's "Usage:" / "Try ..." preamble skipped."""
+    for line in stderr.splitlines():
+        if line.strip() and not line.startswith(("Usage:", "Try '")):
+            return line
+    return ""
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_input(case: Bad, tmp_path: Path, monkeypatch):
+    t = tmp_path / "t"
+    t.mkdir()
+    _setup(t)  # afresh for each case (a copy would write out the sparse 3 GB file)
+    fmt = {"t": str(t), "shaders": str(SHADERS)}
+    args = [a.format(**fmt) for a in case.args]
+    before = _state(t)
+    if case.cwd is not None:
+        monkeypatch.chdir(t / case.cwd)
+    for target, value in case.patch.items():
+        module, attr = target.split(":")
+        monkeypatch.setattr(__import__(module, fromlist=[attr]), attr, value)
+    if case.env is not None:
+        p = subprocess.run([sys.executable, "-m", "shadertoy_cli", *args], capture_output=True,
+                           text=True, timeout=120, env={**os.environ, **case.env},
+                           input=None if case.stdin is None else case.stdin.decode())
+        code, stderr, everything = p.returncode, p.stderr, p.stdout + p.stderr
+    else:
+        r = CliRunner().invoke(cli, args, input=case.stdin)
+        assert r.exception is None or isinstance(r.exception, SystemExit), (
+            f"an exception escaped: {r.exception!r}")
+        code, stderr, everything = r.exit_code, r.stderr, r.output
+    assert "Traceback" not in everything
+    want = case.first.format(**fmt)
+    got = _message(stderr)
+    if want.endswith("..."):
+        assert got.startswith(want[:-3]), got
+    else:
+        assert got == want
+    assert code == case.code, everything
+    after = _state(t)
+    for name in case.changes:
+        before.pop(name, None)
+        after.pop(name, None)
+    assert after == before, "the case's folder changed"
+
+
+def test_every_case_has_a_distinct_id():
+    ids = [c.id for c in CASES]
+    assert len(ids) == len(set(ids))
+
+
+def test_the_fixture_json_is_what_the_cases_expect():
+    data = json.loads((SITE / "multipass_api.json").read_text())
+    srcs = [i.get("src") for rp in data["Shader"]["renderpass"] for i in rp["inputs"]]
+    assert "/media/a/3083c722c0c738cad0f468383167a0d246f91af2bfa373e9c5c094fb8c8413e0.png" in srcs
