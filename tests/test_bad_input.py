@@ -164,7 +164,7 @@ CASES = [
     bad("GIF at 0.001 fps", "render", "{t}/ok.glsl", "-o", "{t}/x.gif", "--fps", "0.001",
         "--frames", "2", code=USAGE,
         first="Error: --fps 0.001 is too slow for a GIF: a GIF shows one frame for at most "
-              "655.35 s; use --fps 0.0015 or more"),
+              "655.35 s; use --fps 0.0016 or more"),
     bad("GIF at 60 fps", "render", "{t}/ok.glsl", "-o", "{t}/x.gif", "--fps", "60",
         code=USAGE, first="Error: --fps 60 is too fast for a GIF: ..."),
     bad("golden times = [inf]", "golden", "check", "{t}/golden", code=USAGE,

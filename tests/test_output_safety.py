@@ -268,7 +268,7 @@ def test_a_still_frame_longer_than_a_gif_delay_can_say_is_split(tmp_path):
 
 @pytest.mark.parametrize("fps,frames,message", [
     ("0.001", "2", "Error: --fps 0.001 is too slow for a GIF: a GIF shows one frame for at most "
-                   "655.35 s; use --fps 0.0015 or more"),
+                   "655.35 s; use --fps 0.0016 or more"),
     ("1e-9", "2", "Error: --fps must be a finite number at least 0.001 and at most 1000, got "
                   "1e-09"),
     ("60", "2", "Error: --fps 60 is too fast for a GIF: its delays are whole centiseconds and "
@@ -283,7 +283,7 @@ def test_gif_frame_rates_are_bounded(shader, tmp_path, fps, frames, message):
 
 def test_the_gif_limits_are_in_the_help():
     text = " ".join(run("render", "--help").output.split())
-    assert "a GIF takes 0.0015..50" in text
+    assert "a GIF takes 0.0016..50" in text
 
 
 def test_gif_writes_that_fail_are_one_line(tmp_path, monkeypatch):

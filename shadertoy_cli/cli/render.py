@@ -11,7 +11,7 @@ import click
 from shadertoy_cli.cli.base import CONTEXT_SETTINGS, DateType, MouseType, SizeType, positive
 from shadertoy_cli.frame import DEFAULT_DATE, MAX_FPS, MAX_FRAMES, MAX_IFRAME, MIN_FPS
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
-                                         MIN_GIF_FPS)
+                                         MIN_GIF_FPS_SHOWN)
 
 
 # --- render ---------------------------------------------------------------------------------
@@ -32,7 +32,7 @@ from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURAT
 @click.option("--fps", type=float, callback=positive("--fps", maximum=MAX_FPS),
               help="Frames per second: iFrameRate, iTimeDelta = 1/fps, and the GIF's speed "
                    "(default 60 for stills, the chapter's GIF fps or 30 for animations; "
-                   f"{MIN_FPS:g}..{MAX_FPS:g}; a GIF takes {MIN_GIF_FPS:.4f}..{MAX_GIF_FPS:g}, "
+                   f"{MIN_FPS:g}..{MAX_FPS:g}; a GIF takes {MIN_GIF_FPS_SHOWN:g}..{MAX_GIF_FPS:g}, "
                    "as its delays are whole centiseconds).")
 @click.option("--start", type=float, callback=positive("--start", True),
               help="iTime of an animation's first frame (default 0).")

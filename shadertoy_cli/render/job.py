@@ -26,7 +26,7 @@ from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
                                  frame_count, mouse_uniform, single_frame, timeline)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
-                                         MIN_GIF_FPS)
+                                         MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
                                       needs_history, plan_frames, render_sound_blocks)
 from shadertoy_cli.shader import Shader, input_files, load_shader
@@ -145,7 +145,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
                              f"--fps {MAX_GIF_FPS:g} or less, or a PNG sequence")
         if spec.kind == "gif" and fps < MIN_GIF_FPS:
             raise UsageError(f"--fps {fps:g} is too slow for a GIF: a GIF shows one frame for "
-                             f"at most 655.35 s; use --fps {MIN_GIF_FPS:.4f} or more")
+                             f"at most 655.35 s; use --fps {MIN_GIF_FPS_SHOWN:g} or more")
         if job.frames is not None:
             count = job.frames
         else:
