@@ -9,16 +9,21 @@ prefix). Every case also holds, without saying so:
   and FIFO still there, nothing new (no output, no temporary file, no lock) - so an output a
   case names must stay absent. ``changes`` lists what a case may write.
 
-Cases run in this process (click's runner), except those with ``env``: they run as a real
-process with those variables (caps set low so no case needs gigabytes). ``{t}`` is the case's
-folder, ``{shaders}`` the repository's ``shaders/``. Add a row for every bad input found.
+Cases run in this process (click's runner), except those with ``env`` or ``isolate``: they
+run as a real process (with those variables: caps set low so no case needs gigabytes), its
+address space limited to 2 GiB and its time to 90 s, so that a case that regresses (a FIFO
+read that blocks, /dev/zero read into memory) fails instead of hanging the suite or filling the
+machine. In-process cases get a 60 s alarm. ``{t}`` is the case's folder, ``{shaders}`` the
+repository's ``shaders/``. Add a row for every bad input found.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
+import signal
 import stat
 import subprocess
 import sys
@@ -52,6 +57,7 @@ class Bad:
     cwd: str | None = None  # relative to {t}
     changes: tuple[str, ...] = ()
     patch: dict[str, object] = field(default_factory=dict)  # "module:attr" -> value
+    isolate: bool = False  # run as a process with bounded memory and time
 
 
 def bad(id: str, *args: str, code: int = 1, first: str, **kw) -> Bad:
@@ -81,7 +87,7 @@ CASES = [
                           ": error: is not the image it is bound as: cannot read image: ..."),
     bad("import from a FIFO with no writer", "import", "{t}/fifo", "{t}/o",
         patch={"shadertoy_cli.media.reading:STREAM_IDLE_S": 0.2},
-        first="{t}/fifo: error: cannot read the pipe: no data in 0.2 s (is anything writing "
+        isolate=True, first="{t}/fifo: error: cannot read the pipe: no data in 0.2 s (is anything writing "
               "to it?)"),
     bad("import - with nothing on stdin", "import", "-", "{t}/o", stdin=b"",
         first="<stdin>: error: empty file, not the site's JSON"),
@@ -101,10 +107,10 @@ CASES = [
               "write"),
     # --- unbounded resources (items 4-6) ----------------------------------------------------
     bad("volume symlinked to /dev/zero", "render", "{t}/zero", "-o", "{t}/x.png",
-        first="{t}/zero/shadertoy.toml:2: error: path 'v.bin' leads (through a symlink) to "
+        isolate=True, first="{t}/zero/shadertoy.toml:2: error: path 'v.bin' leads (through a symlink) to "
               "/dev/zero, outside the shader folder; copy the file into the folder"),
     bad("volume 3 GB with a 2x2x2 header", "render", "{t}/sparse", "-o", "{t}/x.png",
-        "--size", "2x2", first="{t}/sparse/v.bin: error: volume file is longer than its header "
+        "--size", "2x2", isolate=True, first="{t}/sparse/v.bin: error: volume file is longer than its header "
                                "says: its 2x2x2 header announces 8 bytes of voxels, the file "
                                "holds 3221225452"),
     bad("volume over the cap from the environment", "render", "{t}/vol", "-o", "{t}/x.png",
@@ -116,10 +122,10 @@ CASES = [
         first="{t}/tex/t.png: error: a 16x16 image of 4 channels decodes to 1024 bytes, over "
               "the 512 bytes an input may take (set $SHADERTOY_MAX_INPUT_BYTES to allow more)"),
     bad("a FIFO as a texture", "render", "{t}/fifotex", "-o", "{t}/x.png", "--size", "2x2",
-        first="{t}/fifotex/t.png: error: cannot read image: a FIFO (named pipe), not a regular "
+        isolate=True, first="{t}/fifotex/t.png: error: cannot read image: a FIFO (named pipe), not a regular "
               "file"),
     bad("a FIFO as --stand-in", "render", "{t}/cam", "-o", "{t}/x.png", "--stand-in",
-        "{t}/fifo", first="{t}/fifo: error: cannot read the --stand-in image: a FIFO (named "
+        "{t}/fifo", isolate=True, first="{t}/fifo: error: cannot read the --stand-in image: a FIFO (named "
                           "pipe), not a regular file"),
     bad("a corrupt texture", "render", "{t}/corrupt", "-o", "{t}/x.png", "--size", "2x2",
         first="{t}/corrupt/t.png: error: cannot read image: ..."),
@@ -134,7 +140,7 @@ CASES = [
     bad("WAV of no samples", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration", "1e-9",
         code=USAGE, first="Error: --duration 1e-09 s is less than one sample at 44100 Hz"),
     bad("golden.toml that is /dev/zero", "golden", "check", "/dev/zero", code=USAGE,
-        first="/dev/zero: error: cannot read: a character device, not a regular file"),
+        isolate=True, first="/dev/zero: error: cannot read: a character device, not a regular file"),
     # --- NaN, infinity, ranges (items 10, 11) --------------------------------------------------
     *[bad(f"{opt} {v}", "render", "{t}/ok.glsl", "-o", "{t}/x" + ext, opt, v, *more,
           code=USAGE, first=f"Error: Invalid value for '{opt}': {opt} {msg}")
@@ -189,7 +195,7 @@ CASES = [
         code=USAGE, first="Error: -o {t}/tex/t.png would overwrite {t}/tex/t.png, which this "
                           "render reads; choose another output"),
     bad("-o a character device", "render", "{t}/ok.glsl", "-o", "{t}/null.png",
-        first="{t}/null.png: error: cannot write: is a character device, not a regular file; "
+        isolate=True, first="{t}/null.png: error: cannot write: is a character device, not a regular file; "
               "refusing to replace it (-o - writes to standard output)"),
     bad("-o a directory", "render", "{t}/ok.glsl", "-o", "{t}/dir.png",
         first="{t}/dir.png: error: cannot write: is a directory"),
@@ -206,10 +212,10 @@ CASES = [
               "of the folder being exported; choose another output"),
     # --- shaders and folders that are not what they seem --------------------------------------
     bad("a FIFO as image.glsl", "render", "{t}/fifopass", "-o", "{t}/x.png",
-        first="{t}/fifopass/image.glsl: error: cannot read: a FIFO (named pipe), not a regular "
+        isolate=True, first="{t}/fifopass/image.glsl: error: cannot read: a FIFO (named pipe), not a regular "
               "file"),
     bad("a FIFO shader", "render", "{t}/fifo", "-o", "{t}/x.png",
-        first="{t}/fifo: error: not a regular file or folder"),
+        isolate=True, first="{t}/fifo: error: not a regular file or folder"),
     bad("a missing shader", "render", "{t}/none.glsl", "-o", "{t}/x.png",
         first="{t}/none.glsl: error: no such file, shader folder or chapter (see `shadertoy "
               "chapters`)"),
@@ -218,7 +224,7 @@ CASES = [
         first="{t}/script/shadertoy.toml:2: error: [script] mouse must be a list like "
               "[[frame, x, y, down], ...]"),
     bad("lint a FIFO", "lint", "{t}/fifo",
-        first="0 shaders checked: 1 error, 0 warnings"),
+        isolate=True, first="0 shaders checked: 1 error, 0 warnings"),
 ]
 
 
@@ -273,6 +279,44 @@ def _setup(t: Path) -> None:
     (t / "dir.png").mkdir()
 
 
+#: what an isolated case runs: the CLI, with a test's patch of a module constant applied
+_CHILD = """
+import os, sys
+if "_SHADERTOY_TEST_STREAM_IDLE_S" in os.environ:
+    from shadertoy_cli.media import reading
+    reading.STREAM_IDLE_S = float(os.environ["_SHADERTOY_TEST_STREAM_IDLE_S"])
+from shadertoy_cli.cli import main
+sys.argv = ["shadertoy", *sys.argv[1:]]
+main()
+"""
+
+
+def _bounded() -> None:
+    """In the child: at most 2 GiB of address space (a render needs well under 1 GiB)."""
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
+
+
+class _Hung(Exception):
+    pass
+
+
+@contextlib.contextmanager
+def _alarm(seconds: int):
+    """Fail an in-process case that blocks, instead of hanging the suite."""
+    def ring(signum, frame):
+        raise _Hung(f"the command hung (stopped after {seconds} s)")
+
+    old = signal.signal(signal.SIGALRM, ring)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def _state(t: Path) -> dict[str, object]:
     """Every path under ``t``: a file's bytes, a link's target, or what else it is."""
     out: dict[str, object] = {}
@@ -310,13 +354,22 @@ def test_bad_input(case: Bad, tmp_path: Path, monkeypatch):
     for target, value in case.patch.items():
         module, attr = target.split(":")
         monkeypatch.setattr(__import__(module, fromlist=[attr]), attr, value)
-    if case.env is not None:
-        p = subprocess.run([sys.executable, "-m", "shadertoy_cli", *args], capture_output=True,
-                           text=True, timeout=120, env={**os.environ, **case.env},
-                           input=None if case.stdin is None else case.stdin.decode())
+    if case.env is not None or case.isolate:
+        env = {**os.environ, **(case.env or {})}
+        for target, value in case.patch.items():  # a module constant, for the child
+            assert target == "shadertoy_cli.media.reading:STREAM_IDLE_S"
+            env["_SHADERTOY_TEST_STREAM_IDLE_S"] = str(value)
+        try:
+            p = subprocess.run([sys.executable, "-c", _CHILD, *args], capture_output=True,
+                               text=True, timeout=90, env=env, cwd=os.getcwd(),
+                               preexec_fn=_bounded,
+                               input=None if case.stdin is None else case.stdin.decode())
+        except subprocess.TimeoutExpired:
+            pytest.fail("the command hung (killed after 90 s)")
         code, stderr, everything = p.returncode, p.stderr, p.stdout + p.stderr
     else:
-        r = CliRunner().invoke(cli, args, input=case.stdin)
+        with _alarm(60):
+            r = CliRunner().invoke(cli, args, input=case.stdin)
         assert r.exception is None or isinstance(r.exception, SystemExit), (
             f"an exception escaped: {r.exception!r}")
         code, stderr, everything = r.exit_code, r.stderr, r.output

@@ -262,3 +262,35 @@ def test_an_unreadable_folder_fails_the_golden_search(tmp_path, monkeypatch):
     assert (r.exit_code, r.output) == (1, f"{tmp_path / 'locked'}: error: cannot read this "
                                           "folder (Permission denied), so the golden cases in "
                                           "it cannot be found\n")
+
+
+# --- a long history stays small ---------------------------------------------------------------
+
+def test_a_scripted_history_shares_its_keyboard_textures():
+    """100,000 frames of history (the bound) hold one keyboard texture per distinct state, not
+    one per frame: 768 bytes x 100,000 in memory and again in the pickle to the worker."""
+    import pickle
+
+    from shadertoy_cli.frame import single_frame
+    from shadertoy_cli.media.textures import keyboard_at
+    from shadertoy_cli.render.api import plan_frames
+
+    shader = load_shader(Path(__file__).resolve().parent.parent / "shaders" / "keyboard")
+    frames, emit = plan_frames(shader, [single_frame(frame=99_999)])
+    assert len(frames) == 100_000 and emit[-1] and not any(emit[:-1])
+    states = {keyboard_at(shader.manifest.keys, n).texture() for n in range(0, 100_000, 997)}
+    assert len({id(f.keyboard) for f in frames}) <= 2 * len(
+        {(e.frame, e.keycode) for e in shader.manifest.keys}) + 1
+    assert {f.keyboard for f in frames} >= states
+    assert len(pickle.dumps(frames)) < 100_000 * 768 // 4
+
+
+def test_the_wait_for_a_long_history_fits_poll(tmp_path):
+    """iter_frames waits timeout x the frames drawn before an emitted one: 31 frames at the
+    largest --timeout overflowed poll's int of milliseconds (--time 600 on game-of-life, at
+    the default timeout, raised OverflowError the same way)."""
+    gol = Path(__file__).resolve().parent.parent / "shaders" / "game-of-life"
+    r = run("render", str(gol), "-o", str(tmp_path / "x.png"), "--frame", "30", "--size",
+            "8x8", "--timeout", "86400")
+    assert r.exit_code == 0, r.output
+    assert read_image(tmp_path / "x.png").shape == (8, 8, 4)

@@ -180,11 +180,16 @@ def apply_script(manifest: ShaderManifest | None, frames: list[FrameInputs]) -> 
     if manifest is None or not (manifest.mouse or manifest.keys):
         return frames
     out = []
+    # one object per distinct value: a 100,000-frame history shares a few keyboard textures
+    # (768 bytes each) and mouse tuples, in memory and in the pickle sent to the GL worker
+    shared: dict = {}
     for f in frames:
         kw: dict = {}
         if manifest.mouse and not any(f.mouse):
-            kw["mouse"] = mouse_at(manifest.mouse, f.frame)
+            m = mouse_at(manifest.mouse, f.frame)
+            kw["mouse"] = shared.setdefault(m, m)
         if manifest.keys:
-            kw["keyboard"] = keyboard_at(manifest.keys, f.frame).texture()
+            k = keyboard_at(manifest.keys, f.frame).texture()
+            kw["keyboard"] = shared.setdefault(k, k)
         out.append(replace(f, **kw))
     return out
