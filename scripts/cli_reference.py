@@ -27,13 +27,32 @@ def commands(group: click.Group, prefix: tuple[str, ...] = ()) -> list[tuple[str
     return out
 
 
+#: Shell completion, which click gives every command (the variable follows the program's name).
+COMPLETION = """## Shell completion
+
+click completes commands, options and their choices for bash (4.4 or newer), zsh and fish:
+
+```sh
+eval "$(_SHADERTOY_COMPLETE=bash_source shadertoy)"    # bash: add this line to ~/.bashrc
+eval "$(_SHADERTOY_COMPLETE=zsh_source shadertoy)"     # zsh: add this line to ~/.zshrc
+_SHADERTOY_COMPLETE=fish_source shadertoy > ~/.config/fish/completions/shadertoy.fish  # fish
+```
+
+A shell starts faster with the script saved once than generated at each start:
+`_SHADERTOY_COMPLETE=bash_source shadertoy > ~/.shadertoy-complete.bash` and
+`. ~/.shadertoy-complete.bash` in `~/.bashrc` (likewise for zsh).
+"""
+
+
 def reference() -> str:
     parts = ["# Command-line reference", "",
-             "Generated from `--help` by `scripts/cli_reference.py`; do not edit by hand.", ""]
+             "Generated from `--help` by `scripts/cli_reference.py`; do not edit by hand.", "",
+             COMPLETION]
     runner = CliRunner()
     for path in commands(cli):
         title = " ".join(("shadertoy",) + path)
-        result = runner.invoke(cli, list(path) + ["--help"], terminal_width=100)
+        result = runner.invoke(cli, list(path) + ["--help"], terminal_width=100,
+                               prog_name="shadertoy")
         parts += [f"## {title}", "", "```text", result.output.rstrip(), "```", ""]
     return "\n".join(parts)
 

@@ -6,6 +6,7 @@ import os
 import re
 import sys
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -19,11 +20,21 @@ from shadertoy_cli.errors import InputError
 _CHAPTER_DIR_RE = re.compile(r"^(\d\d)-([a-z0-9-]+)$")
 
 
+#: Environment variable naming another folder of chapters (it wins over the shipped ones).
+ENV_VAR = "SHADERTOY_CHAPTERS"
+
+
 def chapters_root() -> Path:
-    """Where the chapters live: ``$SHADERTOY_CHAPTERS``, else the repository's ``chapters/``."""
-    env = os.environ.get("SHADERTOY_CHAPTERS")
+    """Where the chapters live: ``$SHADERTOY_CHAPTERS``; else the package data
+    ``shadertoy_cli/_chapters`` of an installed wheel (built from the repository's
+    ``chapters/``, see setup.py); else, in a source checkout or an editable install, the
+    repository's ``chapters/`` itself."""
+    env = os.environ.get(ENV_VAR)
     if env:
         return Path(env)
+    shipped = resources.files("shadertoy_cli").joinpath("_chapters")
+    if isinstance(shipped, Path) and shipped.is_dir():
+        return shipped
     return Path(__file__).resolve().parent.parent / "chapters"
 
 
@@ -81,6 +92,19 @@ def list_chapters(root: Path | None = None) -> list[Chapter]:
             meta = read_chapter_toml(toml) if toml.is_file() else {}
             out.append(Chapter(m.group(1), m.group(2), d, meta))
     return out
+
+
+def require_chapters(root: Path | None = None) -> list[Chapter]:
+    """:func:`list_chapters`, refusing to find none: an install without its chapters (or a
+    ``$SHADERTOY_CHAPTERS`` that names the wrong folder) is an error, not an empty list."""
+    root = root or chapters_root()
+    found = list_chapters(root)
+    if not found:
+        where = f" (from ${ENV_VAR})" if os.environ.get(ENV_VAR) else ""
+        what = "no such folder" if not root.is_dir() else "no chapters here"
+        raise InputError(f"{what}{where}: a chapter is a folder NN-slug/ holding an image.glsl",
+                         path=str(root))
+    return found
 
 
 def find_chapter(name: str, root: Path | None = None) -> Chapter | None:

@@ -7,8 +7,7 @@ import math
 import numpy as np
 
 from shadertoy_cli.media import output
-from shadertoy_cli.chapters import list_chapters
-from shadertoy_cli.errors import ShadertoyError
+from shadertoy_cli.chapters import require_chapters
 from shadertoy_cli.frame import single_frame
 from shadertoy_cli.render.api import render_frame
 from shadertoy_cli.shader import load_folder
@@ -22,9 +21,7 @@ def contact_sheet(path: str, *, size: tuple[int, int] = (320, 180), columns: int
     """Render each chapter's still at ``size`` and write them as a labelled grid to ``path``."""
     from PIL import Image, ImageDraw, ImageFont
 
-    chapters = list_chapters()
-    if not chapters:
-        raise ShadertoyError("error: no chapters found")
+    chapters = require_chapters()
     w, h = size
     rows = math.ceil(len(chapters) / columns)
     sheet = Image.new("RGB", (columns * (w + GAP) + GAP, rows * (h + LABEL_H + GAP) + GAP), BG)

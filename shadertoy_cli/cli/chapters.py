@@ -15,9 +15,9 @@ from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group, SizeType
 def chapters(ctx: click.Context) -> None:
     """List the tutorial chapters (number, slug, title)."""
     if ctx.invoked_subcommand is None:
-        from shadertoy_cli.chapters import list_chapters
+        from shadertoy_cli.chapters import require_chapters
 
-        for ch in list_chapters():
+        for ch in require_chapters():
             click.echo(f"{ch.number}  {ch.slug:<20} {ch.title}")
 
 
