@@ -7,6 +7,21 @@ import pytest
 from shadertoy_cli.shader import Shader
 
 
+def _have_glslang() -> bool:
+    from shadertoy_cli.lint import glslang
+
+    try:
+        glslang.find_validator()
+    except glslang.ValidatorUnavailable:
+        return False
+    return True
+
+
+#: For modules that run glslangValidator: the one lint finds (apt's, the glslang extra's, ...).
+requires_glslang = pytest.mark.skipif(not _have_glslang(), reason="no glslangValidator found "
+                                      "(apt-get install glslang-tools, or the glslang extra)")
+
+
 @pytest.fixture
 def shader_file(tmp_path):
     """Write GLSL to a file in tmp_path and return its path."""

@@ -4,7 +4,6 @@ here was measured in headless Chromium (tools/webgl, docs/webgl-agreement.md).""
 
 from __future__ import annotations
 
-import shutil
 import textwrap
 from pathlib import Path
 
@@ -19,8 +18,9 @@ from shadertoy_cli.checks import preprocessor
 from shadertoy_cli.cli import cli
 from shadertoy_cli.passes import Pass, PassKind
 
-pytestmark = pytest.mark.skipif(shutil.which("glslangValidator") is None,
-                                reason="glslangValidator (glslang-tools) is not installed")
+from conftest import requires_glslang
+
+pytestmark = requires_glslang
 
 MAIN = "void mainImage(out vec4 o, in vec2 u) {\n%s\n}\n"
 

@@ -30,8 +30,9 @@ def _jobs(ctx: Any, param: Any, value: int | None) -> int | None:
 @click.option("-j", "--jobs", type=int, callback=_jobs,
               help="glslangValidator processes to run at once (default: one per core).")
 @click.option("--glslang", "glslang_path", metavar="PATH",
-              help=f"The glslangValidator binary (default: ${glslang.ENV_VAR}, else "
-                   "glslangValidator on PATH).")
+              help=f"The glslangValidator binary (default: ${glslang.ENV_VAR}, else the "
+                   f"{glslang.EXTRA} extra's, else one beside this Python, else "
+                   "glslangValidator on PATH; `shadertoy info` says which).")
 @click.pass_context
 def lint_command(ctx: click.Context, paths: tuple[str, ...], fmt: str, strict: bool,
                  jobs: int | None, glslang_path: str | None) -> None:

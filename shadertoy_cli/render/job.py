@@ -7,8 +7,6 @@ through a callback.
 from __future__ import annotations
 
 import datetime as dt
-import shutil
-import subprocess
 from pathlib import Path
 from dataclasses import dataclass
 from typing import BinaryIO, Callable
@@ -19,7 +17,7 @@ from shadertoy_cli.media import output
 
 from shadertoy_cli.media import wav as sound
 from shadertoy_cli.chapters import find_chapter
-from shadertoy_cli.errors import UsageError
+from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
@@ -168,16 +166,12 @@ def environment_info() -> dict[str, str]:
                      "GL version": gl["GL_VERSION"]})
     except Exception as e:  # report, do not fail: info is what you run when things are broken
         info["GL"] = f"unavailable: {str(e).splitlines()[0]}"
-    exe = shutil.which("glslangValidator")
-    if exe:
-        try:
-            out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=10)
-            first = out.stdout.splitlines()[0] if out.stdout else "unknown"
-            info["glslangValidator"] = first.split(":", 1)[-1].strip() + f" ({exe})"
-        except (OSError, subprocess.SubprocessError) as e:
-            info["glslangValidator"] = f"unusable: {e}"
-    else:
-        info["glslangValidator"] = "not found (apt-get install glslang-tools)"
+    from shadertoy_cli.lint import glslang
+
+    try:  # the one lint would use, and where it was found
+        info["glslangValidator"] = glslang.find_validator().describe()
+    except ShadertoyError as e:
+        info["glslangValidator"] = f"unavailable: {e.message}"
     try:
         import OpenImageIO as oiio
 
