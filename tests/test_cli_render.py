@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +26,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
 }
 """
 BRIGHT = "void mainImage(out vec4 c, in vec2 f) { c = vec4(2.5, f.x, -1.0, 1.0); }\n"
+SITE_JSON = Path(__file__).parent / "site_json_fixtures"
 
 
 def run(*args: str, input: bytes | None = None):
@@ -175,16 +179,37 @@ def test_unknown_extension_and_still_options_on_animation(split, tmp_path):
 
 
 def test_unwritable_output_and_nothing_replaced_on_failure(split, shader_file, tmp_path):
-    r = run("render", split, "-o", str(tmp_path / "no" / "x.png"))
+    (tmp_path / "file").write_text("a file, not a folder")
+    r = run("render", split, "-o", str(tmp_path / "file" / "sub" / "x.png"))
     assert r.exit_code == 1
-    assert r.output.strip() == (f"{tmp_path / 'no' / 'x.png'}: error: cannot write: directory "
-                                f"{tmp_path / 'no'} does not exist")
+    assert r.output.strip() == (f"{tmp_path / 'file' / 'sub' / 'x.png'}: error: cannot write: "
+                                f"cannot make folder {tmp_path / 'file' / 'sub'}: "
+                                f"{tmp_path / 'file'} is not a directory")
     existing = tmp_path / "keep.png"
     existing.write_bytes(b"precious")
     bad = shader_file("void mainImage(out vec4 c, in vec2 f) { c = vec4(nope); }\n", "bad.glsl")
     assert run("render", str(bad), "-o", str(existing)).exit_code == 1
     assert existing.read_bytes() == b"precious"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.glsl", "keep.png", "split.glsl"]
+    # a failed render makes no folder either
+    assert run("render", str(bad), "-o", str(tmp_path / "new" / "x.png")).exit_code == 1
+    assert run("render", str(bad), "-o", str(tmp_path / "seq" / "%03d.png"), "--frames", "2"
+               ).exit_code == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.glsl", "file", "keep.png",
+                                                          "split.glsl"]
+
+
+def test_missing_output_folders_are_made_and_written_files_listed_on_stdout(split, tmp_path):
+    still = tmp_path / "a" / "b" / "x.png"
+    r = run("render", split, "-o", str(still), "--size", "8x4")
+    assert (r.exit_code, r.stdout, r.stderr) == (0, f"{still}\n", "")
+    assert tuple(read_image(still)[0, 0]) == (255, 0, 0, 255)
+    pattern = tmp_path / "frames" / "%04d.png"
+    r = run("render", split, "-o", str(pattern), "--size", "4x4", "--frames", "3")
+    assert r.exit_code == 0 and r.stderr == ""
+    assert r.stdout.splitlines() == [str(pattern) % i for i in range(3)]
+    assert sorted(p.name for p in (tmp_path / "frames").iterdir()) == [
+        "0000.png", "0001.png", "0002.png"]
+    assert [read_image(str(pattern) % i)[0, 0, 1] for i in range(3)] == [0, 1, 2]
 
 
 def test_timeout_stops_a_too_slow_shader(shader_file, tmp_path):
@@ -225,3 +250,70 @@ def test_info_reports_versions():
               "OpenImageIO"):
         assert k in keys
     assert "llvmpipe" in r.output or "GL renderer" in r.output
+
+
+# --- the site's JSON, directly --------------------------------------------------------------
+
+@pytest.fixture
+def private_tmp(tmp_path, monkeypatch):
+    """A temporary directory of this test's own, so what a render leaves there can be seen."""
+    d = tmp_path / "tmp"
+    d.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(d))
+    return d
+
+
+def site_json(tmp_path: Path, image: str, name: str = "s.json", **info) -> Path:
+    p = tmp_path / name
+    p.write_text(json.dumps({"Shader": {"ver": "0.1", "info": info, "renderpass": [
+        {"type": "image", "name": "Image", "code": image, "inputs": [], "outputs": []}]}}))
+    return p
+
+
+def test_site_json_renders_as_its_imported_folder_and_leaves_nothing(tmp_path, private_tmp):
+    src = SITE_JSON / "multipass_api.json"  # two buffers, Common and a texture
+    media = SITE_JSON / "media"
+    folder = tmp_path / "imported"
+    assert run("import", str(src), str(folder), "--media", str(media)).exit_code == 0
+    a, b = tmp_path / "direct.png", tmp_path / "imported.png"
+    common = ["--size", "32x18", "--frame", "5"]
+    r = run("render", str(src), "--media", str(media), "-o", str(a), *common)
+    assert (r.exit_code, r.stdout) == (0, f"{a}\n"), r.output
+    assert run("render", str(folder), "-o", str(b), *common).exit_code == 0
+    assert a.read_bytes() == b.read_bytes()
+    assert list(private_tmp.iterdir()) == []
+
+
+def test_site_json_errors_name_the_json(tmp_path, private_tmp):
+    bad = site_json(tmp_path, "void mainImage(out vec4 c, in vec2 f)\n{\n    float x = 1;\n"
+                    "    c = vec4(x);\n}\n")
+    r = run("render", str(bad), "-o", str(tmp_path / "x.png"))
+    assert r.exit_code == 1
+    assert r.stderr.splitlines() == [
+        f"{bad}[Image]:3:5: error: initializer of type int cannot be assigned to variable of "
+        "type float", "        float x = 1;"]
+    assert list(private_tmp.iterdir()) == [] and not (tmp_path / "x.png").exists()
+    r = run("render", str(SITE_JSON / "multipass_api.json"), "-o", str(tmp_path / "x.png"))
+    assert r.exit_code == 1 and r.stderr.startswith(
+        f"{SITE_JSON / 'multipass_api.json'}: error: 1 media file not found (no --media DIR "
+        "given): ")
+    r = run("render", str(tmp_path / "none.json"), "-o", str(tmp_path / "x.png"))
+    assert (r.exit_code, r.stderr) == (1, f"{tmp_path / 'none.json'}: error: no such file\n")
+    r = run("render", "04", "--media", str(tmp_path), "-o", str(tmp_path / "x.png"))
+    assert (r.exit_code, r.stderr) == (2, "Error: --media and --id are for the site's JSON (a "
+                                          "SHADER ending in .json)\n")
+
+
+def test_site_json_list_needs_an_id(tmp_path):
+    red = "void mainImage(out vec4 c, in vec2 f) { c = vec4(1.0, 0.0, 0.0, 1.0); }\n"
+    blue = red.replace("1.0, 0.0, 0.0", "0.0, 0.0, 1.0")
+    shaders = [json.loads(site_json(tmp_path, code, id=i).read_text())
+               for code, i in ((red, "red1"), (blue, "blu2"))]
+    p = tmp_path / "list.json"
+    p.write_text(json.dumps({"Shaders": 2, "Results": shaders}))
+    r = run("render", str(p), "-o", str(tmp_path / "x.png"), "--size", "4x4")
+    assert (r.exit_code, r.stderr) == (1, f"{p}: error: the list holds 2 shaders (red1, blu2); "
+                                          "choose one with --id\n")
+    r = run("render", str(p), "--id", "blu2", "-o", str(tmp_path / "x.png"), "--size", "4x4")
+    assert r.exit_code == 0
+    assert tuple(read_image(tmp_path / "x.png")[0, 0]) == (0, 0, 255, 255)

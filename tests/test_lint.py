@@ -398,6 +398,32 @@ def test_render_fails_early_with_the_same_message(tmp_path):
     assert not (tmp_path / "o.png").exists()
 
 
+# --- the site's JSON -------------------------------------------------------------------------
+
+def test_site_json_every_shader_linted_without_media(tmp_path, monkeypatch):
+    def shader(code: str, id_: str) -> dict:
+        return {"ver": "0.1", "info": {"id": id_}, "renderpass": [
+            {"type": "image", "code": code, "inputs": [], "outputs": []},
+            {"type": "common", "code": "float k() { return 1.0; }\n", "inputs": [],
+             "outputs": []}]}
+
+    bad = MAIN.replace("fragColor = vec4(1.0);", "float x = 1;\n    fragColor = vec4(x);")
+    p = tmp_path / "mine.json"
+    p.write_text(json.dumps({"Shaders": 2, "Results": [shader(MAIN, "good"), shader(bad, "bad")]}))
+    monkeypatch.chdir(tmp_path)
+    r = run("mine.json")
+    assert r.exit_code == 1
+    assert r.stdout.splitlines() == [
+        "mine.json[1][Image]:3:13: error: '=': cannot convert from 'const int' to 'highp float'",
+        "        float x = 1;"]
+    assert r.stderr == "2 shaders checked: 1 error, 0 warnings\n"
+    # the texture this one reads is not here: lint needs only the code and the channel types
+    r = run(str(ROOT / "tests" / "site_json_fixtures" / "multipass_api.json"))
+    assert (r.exit_code, r.stdout, r.stderr) == (0, "", "1 shader checked: 0 errors, 0 warnings\n")
+    r = run("missing.json")
+    assert (r.exit_code, r.stdout) == (1, "missing.json: error: no such file\n")
+
+
 # --- the validator runner -------------------------------------------------------------------
 
 def test_batches_and_link_units_give_per_source_results():

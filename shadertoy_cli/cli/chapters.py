@@ -44,4 +44,4 @@ def chapters_sheet(output: str, size: tuple[int, int], columns: int) -> None:
     """Render a contact sheet: every chapter's still in a labelled grid, as one PNG."""
     from shadertoy_cli import gallery
 
-    click.echo(gallery.contact_sheet(output, size=size, columns=columns), err=True)
+    click.echo(gallery.contact_sheet(output, size=size, columns=columns))

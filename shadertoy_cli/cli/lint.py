@@ -38,8 +38,8 @@ def lint_command(ctx: click.Context, paths: tuple[str, ...], fmt: str, strict: b
                  jobs: int | None, glslang_path: str | None) -> None:
     """Check shaders exactly as shadertoy.com compiles them.
 
-    PATH is a .glsl file, a shader folder, a directory (searched recursively) or a chapter
-    name. Every pass is assembled as the site assembles it and compiled with
+    PATH is a .glsl file, a shader folder, a directory (searched recursively), a chapter
+    name or the site's JSON (every shader in it). Every pass is assembled as the site assembles it and compiled with
     glslangValidator; the site's own rules (ST001-ST010) are checked beside it. Messages
     point at your own files and lines. Exit status: 0 clean, 1 errors (or warnings with
     --strict), 2 usage errors.

@@ -49,12 +49,23 @@ from shadertoy_cli.frame import DEFAULT_DATE
                    "music, video).")
 @click.option("--no-zero-init", is_flag=True,
               help="Leave uninitialised variables alone (WebGL zeroes them; for comparison).")
+@click.option("--media", "media_dir", metavar="DIR",
+              help="For a SHADER.json: the folder of its media files (as `shadertoy import "
+                   "--media`).")
+@click.option("--id", "shader_id", metavar="ID",
+              help="For a SHADER.json holding several shaders: which one to render.")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
            nframes: int | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
-           stand_in: str | None,
-           no_zero_init: bool) -> None:
-    """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
+           stand_in: str | None, no_zero_init: bool, media_dir: str | None,
+           shader_id: str | None) -> None:
+    """Render SHADER to an image, an animation, a frame sequence or sound.
+
+    SHADER is a .glsl file, a shader folder, a chapter (number or slug) or the site's JSON
+    (SHADER.json, imported into a temporary folder for the render). Missing folders of the
+    output are made when its first file is written. The files written are listed on stdout,
+    one a line (nothing else goes there; with -o - only the frames do).
+    """
     from shadertoy_cli.render import job as jobs
 
     if time_ is not None and frame is not None:
@@ -64,7 +75,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
-        timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init, stand_in=stand_in,
+        timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init,
+        stand_in=stand_in, media=media_dir, shader_id=shader_id,
     )
     show_progress = sys.stderr.isatty()
     bar_ctx: Any = None
@@ -81,8 +93,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
             bar_ctx.__exit__(None, None, None)
 
     written = jobs.run_render(job, progress=progress, stdout=sys.stdout.buffer)
-    for path in written:
-        click.echo(path, err=True)
+    for path in written:  # on stdout, so they can be piped (empty for -o -)
+        click.echo(path)
 
 
 # --- info -----------------------------------------------------------------------------------

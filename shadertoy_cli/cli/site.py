@@ -29,7 +29,7 @@ def import_cmd(json_file: str, folder: str, media_dir: str | None, force: bool,
                          shader_id=shader_id)
     for note in result.notes:
         click.echo(note, err=True)
-    click.echo(str(folder), err=True)
+    click.echo(str(folder))  # what was written, on stdout as `render` does
 
 @click.command("export", context_settings=CONTEXT_SETTINGS)
 @click.argument("folder", metavar="DIR")
@@ -39,4 +39,4 @@ def export_cmd(folder: str, output: str) -> None:
     """Turn the shader folder DIR back into the site's JSON."""
     from shadertoy_cli.site.json_io import export_folder
 
-    click.echo(str(export_folder(folder, output)), err=True)
+    click.echo(str(export_folder(folder, output)))

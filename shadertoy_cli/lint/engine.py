@@ -98,9 +98,19 @@ def _walk(root: Path) -> Iterable[Path]:
             yield e
 
 
+def _site_json(path: str) -> list[Shader]:
+    """Every shader of the site's JSON; the temporary folder it is imported into is gone when
+    this returns (lint needs only the code and the channel types, not the media files)."""
+    from shadertoy_cli.site.json_shader import open_site_json
+
+    with open_site_json(path, every=True, media=False) as shaders:
+        return shaders
+
+
 def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
-    """The shaders named by files, folders (searched recursively) and chapter names, each once;
-    a diagnostic in place of each that cannot be loaded."""
+    """The shaders named by files, folders (searched recursively), chapter names and the site's
+    JSON files (every shader in each), each once; a diagnostic in place of each that cannot be
+    loaded."""
     out: list[Shader | Diagnostic] = []
     seen: set[str] = set()
 
@@ -110,13 +120,17 @@ def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
             return
         seen.add(k)
         try:
-            out.append(load())  # type: ignore[operator]
+            loaded = load()  # type: ignore[operator]
         except ShadertoyError as e:
             out.append(_error_diag(e))
+        else:
+            out.extend(loaded if isinstance(loaded, list) else [loaded])
 
     for spec in specs:
         p = Path(spec)
-        if p.is_dir():
+        if p.suffix.lower() == ".json" and not p.is_dir():
+            add(p, lambda spec=spec: _site_json(spec))
+        elif p.is_dir():
             found = list(_walk(p))
             if not found:
                 out.append(Diagnostic(spec, None, None, "error", "no shaders here (looked for "

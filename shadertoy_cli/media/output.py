@@ -68,13 +68,46 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
 
 # --- atomic files ---------------------------------------------------------------------------
 
-@contextlib.contextmanager
-def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
-    """A temporary path beside ``dest``; renamed onto ``dest`` only if the block succeeds."""
+def _missing_folders(parent: Path) -> tuple[Path, list[Path]]:
+    """The nearest existing ancestor of ``parent`` (itself when it exists), and the folders
+    below it that are missing, outermost first."""
+    missing: list[Path] = []
+    p = parent
+    while not p.exists() and not p.is_symlink() and p != p.parent:
+        missing.append(p)
+        p = p.parent
+    return p, missing[::-1]
+
+
+def make_folders(dest: str | os.PathLike[str]) -> list[Path]:
+    """Make the missing folders of ``dest``'s parent (only those); returns the ones made."""
     dest = Path(dest)
     parent = dest.parent if str(dest.parent) else Path(".")
-    if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
+    _, missing = _missing_folders(parent)
+    made = []
+    for folder in missing:
+        try:
+            folder.mkdir()
+        except FileExistsError:
+            if not folder.is_dir():
+                raise OutputError(f"cannot write: cannot make folder {folder}: a file is in "
+                                  "the way", path=str(dest)) from None
+        except OSError as e:
+            raise OutputError(f"cannot write: cannot make folder {folder}: "
+                              f"{e.strerror or e}", path=str(dest)) from None
+        else:
+            made.append(folder)
+    return made
+
+
+@contextlib.contextmanager
+def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
+    """A temporary path beside ``dest``; renamed onto ``dest`` only if the block succeeds.
+
+    Missing folders on the way to ``dest`` are made first (``-o frames/%04d.png``)."""
+    dest = Path(dest)
+    parent = dest.parent if str(dest.parent) else Path(".")
+    make_folders(dest)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=f".tmp{dest.suffix}",
                                    dir=parent)
@@ -95,15 +128,21 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
 
 
 def _check_writable(dest: str | os.PathLike[str]) -> None:
-    """Fail before rendering when ``dest`` clearly cannot be written."""
+    """Fail before rendering when ``dest`` clearly cannot be written: its folder, or the
+    nearest existing one above the missing folders that writing will make, must be a
+    writable directory."""
     dest = Path(dest)
     parent = dest.parent if str(dest.parent) else Path(".")
-    if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} is not writable")
+    existing, missing = _missing_folders(parent)
+    if not existing.is_dir():
+        what = f"cannot make folder {missing[0]}: " if missing else ""
+        raise OutputError(f"cannot write: {what}{existing} is not a directory", path=str(dest))
+    if not os.access(existing, os.W_OK):
+        what = f"cannot make folder {missing[0]}: " if missing else ""
+        raise OutputError(f"cannot write: {what}directory {existing} is not writable",
+                          path=str(dest))
     if dest.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: is a directory")
+        raise OutputError("cannot write: is a directory", path=str(dest))
 
 
 def check_target(spec: OutputSpec) -> None:

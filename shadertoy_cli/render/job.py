@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import datetime as dt
 from pathlib import Path
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import BinaryIO, Callable
 
 from shadertoy_cli import __version__
@@ -32,7 +32,8 @@ MAX_GIF_FPS = 50.0
 
 @dataclass(frozen=True)
 class RenderJob:
-    shader: str
+    #: a .glsl file, a shader folder, a chapter, the site's JSON (x.json), or a loaded Shader
+    shader: str | Shader
     output: str
     size: tuple[int, int] | None = None
     time: float | None = None
@@ -48,6 +49,9 @@ class RenderJob:
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
+    #: for the site's JSON: the folder of its media files, and which shader of a list
+    media: str | None = None
+    shader_id: str | None = None
 
 
 @dataclass(frozen=True)
@@ -64,7 +68,7 @@ class ResolvedJob:
 
 def resolve(job: RenderJob) -> ResolvedJob:
     """Fill in defaults (from the chapter, when one is named) and check the options fit."""
-    shader = load_shader(job.shader)
+    shader = job.shader if isinstance(job.shader, Shader) else load_shader(job.shader)
     # a chapter's folder, whether it was named by number, slug or path, gives the defaults
     folder = Path(shader.path)
     chapter = find_chapter(folder.name) if (folder / "chapter.toml").is_file() else None
@@ -112,7 +116,17 @@ def resolve(job: RenderJob) -> ResolvedJob:
 
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
                stdout: BinaryIO | None = None) -> list[str]:
-    """Render ``job``; returns the paths written (empty for stdout)."""
+    """Render ``job``; returns the paths written (empty for stdout).
+
+    The site's JSON is imported into a temporary folder for the time of the render."""
+    if isinstance(job.shader, str) and job.shader.lower().endswith(".json"):
+        from shadertoy_cli.site.json_shader import open_site_json  # only for JSON: 20 ms
+
+        with open_site_json(job.shader, media_dir=job.media, shader_id=job.shader_id) as found:
+            return run_render(replace(job, shader=found[0], media=None, shader_id=None),
+                              progress=progress, stdout=stdout)
+    if job.media is not None or job.shader_id is not None:
+        raise UsageError("--media and --id are for the site's JSON (a SHADER ending in .json)")
     r = resolve(job)
     spec = r.spec
     output.check_target(spec)
