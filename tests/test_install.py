@@ -124,7 +124,7 @@ def test_chapters_lists_the_shipped_chapters(venv, monkeypatch):
 def test_render_04_gives_the_checkouts_picture(venv):
     p = venv.shadertoy("render", "04", "-o", "out/x.png", "--size", "64x36")
     assert (p.returncode, p.stdout, p.stderr) == (0, "out/x.png\n", "")
-    ch = find_chapter("04")
+    ch = find_chapter("04", ROOT / "chapters")
     assert ch is not None
     here = render_frame(load_folder(ch.path), (64, 36), single_frame(time=ch.still_time))
     assert np.array_equal(read_image(venv.work / "out" / "x.png"), here)
@@ -134,7 +134,7 @@ def test_lint_uses_the_glslang_extra_and_agrees_with_the_corpus(venv):
     info = venv.shadertoy("info")
     line = [x for x in info.stdout.splitlines() if x.startswith("glslangValidator: ")]
     assert len(line) == 1 and line[0].endswith(
-        f"/cmeel.prefix/bin/glslangValidator (the glslang extra, shadertoy-cli[glslang])")
+        "/cmeel.prefix/bin/glslangValidator (the glslang extra, shadertoy-cli[glslang])")
     assert f" at {venv.root}/lib/" in line[0]
     p = venv.shadertoy("lint", *[f"{i:02d}" for i in range(1, 13)])
     assert (p.returncode, p.stdout, p.stderr) == (
