@@ -491,7 +491,10 @@ def _struct_sizes(text: str, env: dict[str, object]) -> dict[str, int]:
             if not member.strip():
                 continue
             mm = _MEMBER_RE.match(member)
-            t = mm.group(1) if mm else ""
+            if mm is None:
+                total = -1
+                break
+            t = mm.group(1)
             size = 4 * _BASIC_TYPES[t] if t in _BASIC_TYPES else sizes.get(t)
             if size is None:
                 total = -1

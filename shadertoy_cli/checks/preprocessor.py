@@ -171,6 +171,7 @@ def regions(kind: PassKind, text: str, directives: Sequence[re.Match[str]], *,
         return spans, macros
     for d in directives:
         km = KEYWORD_RE.match(d.group())
+        assert km is not None  # the pattern matches any string (every part is optional)
         word = km.group(1)
         rest = d.group()[km.end():].replace("\\\n", " ")
         if word in ("if", "ifdef", "ifndef", "elif", "else", "endif"):

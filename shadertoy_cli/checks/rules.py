@@ -139,6 +139,7 @@ def _compiled_text(a: Analysis) -> str:
         if d.group().isascii() or not a.is_active(d.start()):
             continue
         km = KEYWORD_RE.match(d.group())
+        assert km is not None  # the pattern matches any string (every part is optional)
         if km.group(1) == "pragma":
             spans.append(d.span())
         elif km.group(1) == "define":

@@ -83,7 +83,7 @@ def _failure_images(res: FrameResult, expected: np.ndarray | None, actual: np.nd
         else:
             diff_cap = "difference"
         paths["triptych"] = folder / f"{stem}.triptych.png"
-        title = f"{res.case.name} {res.frame.label} - {res.comparison.summary() if cmp else ''}"
+        title = f"{res.case.name} {res.frame.label} - {cmp.summary() if cmp else ''}"
         output.write_still(paths["triptych"], compare.triptych(
             expected, actual, title,
             (f"expected ({compare.size_of(expected)})", f"actual ({compare.size_of(actual)})",
@@ -176,8 +176,8 @@ def check(cases: Sequence[Case], results: Path | None = Path(DEFAULT_RESULTS), *
     if summary:
         text = markdown_report(report, results or Path("."))
         try:
-            with open(summary, "a", encoding="utf-8") as f:
-                f.write(text + "\n")
+            with open(summary, "a", encoding="utf-8") as out:
+                out.write(text + "\n")
         except OSError as e:
             raise OutputError(f"cannot append to $GITHUB_STEP_SUMMARY: {e.strerror or e}",
                               path=summary) from None

@@ -261,7 +261,7 @@ def quantize_frame(arr: np.ndarray, method: str = "fastoctree", dither: bool = T
     rgba = np.ascontiguousarray(arr if arr.dtype == np.uint8 else to_rgba8(arr))
     h, w = rgba.shape[:2]
     if rgba.shape[2] == 4:  # Pillow drops the alpha while decoding: no numpy copy
-        img = Image.frombytes("RGB", (w, h), memoryview(rgba).cast("B"), "raw", "RGBX")
+        img = Image.frombytes("RGB", (w, h), memoryview(rgba.data).cast("B"), "raw", "RGBX")
     else:
         img = Image.fromarray(rgba[..., :3], "RGB")
     m = {"fastoctree": Image.Quantize.FASTOCTREE, "mediancut": Image.Quantize.MEDIANCUT}[method]
@@ -384,6 +384,7 @@ class GifWriter(FrameWriter):
                               f"{last.shape[1]}x{last.shape[0]}", path=self.path)
         box = _changed_box(last, arr)
         if box is None:  # the same picture: the frame on screen stays longer
+            assert self._pending is not None  # there was a frame before it
             self._pending = self._pending[:3] + (i + 1,)
             return
         y0, y1, x0, x1 = box

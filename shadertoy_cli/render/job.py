@@ -192,12 +192,10 @@ def environment_info() -> dict[str, str]:
         info["OpenImageIO"] = oiio.__version__
     except ImportError:
         info["OpenImageIO"] = "not installed"
-    import moderngl
-    import numpy
+    from importlib.metadata import version
 
-    info["moderngl"] = moderngl.__version__
-    info["numpy"] = numpy.__version__
-    import PIL
+    info["moderngl"] = version("moderngl")
+    info["numpy"] = version("numpy")
 
-    info["Pillow"] = PIL.__version__
+    info["Pillow"] = version("pillow")
     return info
