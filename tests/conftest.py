@@ -23,3 +23,7 @@ def image(body: str, path: str = "test.glsl") -> Shader:
     """An Image-only shader whose mainImage body is ``body`` (fragColor as c, fragCoord as f)."""
     return Shader.from_code(
         "void mainImage(out vec4 c, in vec2 f)\n{\n" + textwrap.dedent(body) + "\n}\n", path)
+
+
+# one headless Chromium for the whole session (the preview and `lint --engine browser` tests)
+from browser_fixtures import chromium  # noqa: E402,F401

@@ -32,9 +32,18 @@ def _jobs(ctx: Any, param: Any, value: int | None) -> int | None:
 @click.option("--glslang", "glslang_path", metavar="PATH",
               help=f"The glslangValidator binary (default: ${glslang.ENV_VAR}, else "
                    "glslangValidator on PATH).")
+@click.option("--engine", type=click.Choice(("glslang", "browser")), default="glslang",
+              show_default=True,
+              help="The compiler: glslangValidator with the site's rules, or a headless "
+                   "Chromium's WebGL2 (ANGLE, the site's own compiler; its verdicts and words) "
+                   "driven through Playwright.")
+@click.option("--browser", "browser_path", metavar="PATH",
+              help="The Chromium/Chrome binary for --engine browser (default: "
+                   "$SHADERTOY_BROWSER, else chromium on PATH).")
 @click.pass_context
 def lint_command(ctx: click.Context, paths: tuple[str, ...], fmt: str, strict: bool,
-                 jobs: int | None, glslang_path: str | None) -> None:
+                 jobs: int | None, glslang_path: str | None, engine: str,
+                 browser_path: str | None) -> None:
     """Check shaders exactly as shadertoy.com compiles them.
 
     PATH is a .glsl file, a shader folder, a directory (searched recursively) or a chapter
@@ -43,7 +52,12 @@ def lint_command(ctx: click.Context, paths: tuple[str, ...], fmt: str, strict: b
     point at your own files and lines. Exit status: 0 clean, 1 errors (or warnings with
     --strict), 2 usage errors.
     """
-    result = lint.lint_paths(paths, jobs=jobs, glslang_path=glslang_path)
+    if engine == "browser":
+        from shadertoy_cli.lint.browser import lint_paths_browser
+
+        result = lint_paths_browser(paths, browser=browser_path)
+    else:
+        result = lint.lint_paths(paths, jobs=jobs, glslang_path=glslang_path)
     click.echo(lint.format_report(result, fmt), nl=False)
     click.echo(result.summary(), err=True)
     ctx.exit(result.exit_code(strict))

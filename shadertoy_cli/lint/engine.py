@@ -44,6 +44,8 @@ _PASS_FILE_NAMES = {filename: name for name, (_, filename) in PASS_FILES.items()
 class LintResult:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     shaders: int = 0  # shaders linted
+    #: the compiler whose verdict this is: "glslang" (glslangValidator) or "browser" (ANGLE)
+    engine: str = "glslang"
 
     @property
     def errors(self) -> int:
@@ -456,16 +458,25 @@ def _github_escape(text: str, prop: bool = False) -> str:
     return text
 
 
+#: The rule id and description of the compiler's own messages, per engine.
+_COMPILER_RULES = {
+    "glslang": ("glslang", "GLSL ES 3.00 compile error (glslangValidator, as the site's WebGL2 "
+                "compiler reports it)"),
+    "browser": ("webgl2", "GLSL ES 3.00 compile error (the browser's WebGL2 compiler, ANGLE, "
+                "as the site sees it)"),
+}
+
+
 def _sarif(result: LintResult) -> dict:
     rules = [{"id": code, "shortDescription": {"text": text},
               "defaultConfiguration": {"level": "warning" if code == "ST009" else "error"}}
              for code, text in checks.RULES.items()]
-    rules.append({"id": "glslang", "shortDescription": {"text": "GLSL ES 3.00 compile error "
-                  "(glslangValidator, as the site's WebGL2 compiler reports it)"}})
+    compiler = _COMPILER_RULES.get(result.engine, _COMPILER_RULES["glslang"])
+    rules.append({"id": compiler[0], "shortDescription": {"text": compiler[1]}})
     index = {r["id"]: i for i, r in enumerate(rules)}
     results = []
     for d in result.diagnostics:
-        rule = d.code or "glslang"
+        rule = d.code or compiler[0]
         loc: dict = {"artifactLocation": {"uri": Path(d.path).as_posix()}}
         if d.line is not None:
             region: dict = {"startLine": d.line}
@@ -508,7 +519,8 @@ def format_report(result: LintResult, fmt: str = "gcc") -> str:
                 props.append(f"line={d.line}")
                 if d.column is not None:
                     props.append(f"col={d.column}")
-            props.append(f"title={_github_escape(d.code or 'glslang', True)}")
+            title = d.code or _COMPILER_RULES.get(result.engine, ("glslang",))[0]
+            props.append(f"title={_github_escape(title, True)}")
             lines.append(f"::{kind} {','.join(props)}::{_github_escape(d.message)}\n")
         return "".join(lines)
     raise ValueError(f"unknown format {fmt!r}")
