@@ -1,7 +1,8 @@
 """The command line: parses options, calls the core, turns its errors into one clear line.
 
 Nothing here renders, assembles or compares by itself: each command module is a thin layer
-over the core package it names (``render``, ``lint``, ``golden``, ``site``, ``chapters``).
+over the core package it names (``render``, ``lint``, ``golden``, ``site``, ``chapters``,
+``preview`` for the preview and watch commands).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group
 from shadertoy_cli.cli.chapters import chapters
 from shadertoy_cli.cli.golden import golden_group
 from shadertoy_cli.cli.lint import lint_command
+from shadertoy_cli.cli.preview import preview, watch
 from shadertoy_cli.cli.render import info, render
 from shadertoy_cli.cli.site import export_cmd, import_cmd
 
@@ -23,7 +25,8 @@ def cli() -> None:
     """Render, validate and golden-check Shadertoy shaders headless, as shadertoy.com runs them."""
 
 
-for _command in (render, lint_command, golden_group, import_cmd, export_cmd, chapters, info):
+for _command in (render, lint_command, golden_group, import_cmd, export_cmd, chapters, info,
+                 preview, watch):
     cli.add_command(_command)
 
 
