@@ -8,13 +8,18 @@ SYSDEPS_STAMP := $(VENV)/.sysdeps-stamp
 OUT := out
 PYTEST_ARGS ?=
 
-.PHONY: all setup sysdeps demo test bench sheet lint golden-update clean
+.PHONY: all setup sysdeps browser-deps demo test bench sheet lint golden-update clean screenshot
 
 all: test
 
 # System packages (Mesa EGL + llvmpipe, glslang-tools, python3-venv) via apt-get when absent.
 sysdeps:
 	@scripts/ensure-system-deps
+
+# Chromium for the real-browser tests (preview page, lint --engine browser): only `make test`
+# needs it, so `make demo` never installs it.
+browser-deps:
+	@scripts/ensure-system-deps --browser
 
 # The virtual environment with the project installed editable (re-made when pyproject changes).
 $(STAMP): pyproject.toml | sysdeps
@@ -28,7 +33,7 @@ setup: sysdeps $(STAMP)
 demo: setup
 	@$(PY) scripts/demo.py $(OUT)
 
-test: setup
+test: setup browser-deps
 	@$(PY) -m pytest -q $(PYTEST_ARGS)
 
 bench: setup
@@ -39,6 +44,10 @@ sheet: setup
 
 lint: setup
 	@$(VENV)/bin/shadertoy lint chapters shaders
+
+# The README's screenshot of the preview page, taken by the tests' headless Chromium.
+screenshot: setup browser-deps
+	@$(PY) scripts/preview_screenshot.py docs/preview.jpg
 
 golden-update: setup
 	@$(VENV)/bin/shadertoy golden update chapters
