@@ -199,3 +199,22 @@ def test_golden_frames_are_offered_and_served(chromium):
         # round the Image pass's 8-bit output of it alike but for 1/255 here and there
         d = np.abs(pixels(page)[..., :3].astype(int) - ref[..., :3].astype(int))
         assert d.max() <= 1 and np.mean(d > 0) < 0.05
+
+
+@pytest.mark.parametrize("spec, frame, query, kw", [
+    ("texture", 30, "", {}),  # a bundled PNG: mipmap, repeat, vflip
+    ("cubemap", 2, "&cube=64", {"cube_size": 64}),  # Cube A read as a samplerCube
+    ("blur", 30, "", {}),  # two buffers, linear + clamp
+])
+def test_inputs_and_passes_draw_as_the_renderer_draws_them(chromium, spec, frame, query, kw):
+    from shadertoy_cli.frame import single_frame
+    from shadertoy_cli.render.api import render_frame
+
+    folder = ROOT / "shaders" / spec
+    with serving(folder) as server, page_of(chromium, server, "paused=1&size=64x36" + query) \
+            as page:
+        page.evaluate(f"stPreview.jumpTo({frame / 60}, {frame}, 60)")
+        live = pixels(page)
+    ours = render_frame(load_shader(str(folder)), (64, 36), single_frame(frame=frame), **kw)
+    d = np.abs(live[..., :3].astype(int) - ours[..., :3].astype(int))
+    assert d.max() <= 2, spec  # measured: 2 (texture), 1 (cubemap, blur)

@@ -149,3 +149,30 @@ def test_binding_another_host_warns_that_the_folder_is_exposed(folder, monkeypat
     for s in served:
         s.sock.close()
     assert served[1].host == "127.0.0.1"
+
+
+def test_the_command_serves_until_ctrl_c_and_stops_cleanly(folder):
+    import signal
+    import subprocess
+    import sys
+    import urllib.request
+
+    exe = Path(sys.executable).with_name("shadertoy")
+    proc = subprocess.Popen([str(exe), "preview", str(folder), "--port", "0"],
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stderr.readline() == "v1: ok\n"  # loaded and linted
+        line = proc.stderr.readline()
+        assert line.startswith(f"previewing {folder} at http://127.0.0.1:")
+        url = line.split(" at ")[1].split()[0]
+        with urllib.request.urlopen(url + "api/shader", timeout=10) as r:
+            assert json.loads(r.read())["passes"][0]["name"] == "Image"
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            _, rest = proc.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+            raise
+    assert proc.returncode == 0 and rest == "stopped\n"

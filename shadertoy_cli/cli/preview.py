@@ -49,7 +49,11 @@ def preview(shader: str, port: int, host: str, open_browser: bool, golden: bool,
         import webbrowser
 
         threading.Timer(0.5, webbrowser.open, [server.url]).start()
-    server.serve()
+    try:
+        server.serve()
+    except KeyboardInterrupt:  # uvicorn shuts down gracefully, then re-raises the signal
+        pass
+    click.echo("stopped", err=True)
 
 
 def _debounce(ctx: Any, param: Any, value: int) -> int:
