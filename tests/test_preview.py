@@ -205,6 +205,7 @@ def test_golden_frames_are_offered_and_served(chromium):
     ("texture", 30, "", {}),  # a bundled PNG: mipmap, repeat, vflip
     ("cubemap", 2, "&cube=64", {"cube_size": 64}),  # Cube A read as a samplerCube
     ("blur", 30, "", {}),  # two buffers, linear + clamp
+    ("keyboard", 50, "", {}),  # the folder's [script] of key events, replayed as CI does
 ])
 def test_inputs_and_passes_draw_as_the_renderer_draws_them(chromium, spec, frame, query, kw):
     from shadertoy_cli.frame import single_frame
@@ -217,4 +218,4 @@ def test_inputs_and_passes_draw_as_the_renderer_draws_them(chromium, spec, frame
         live = pixels(page)
     ours = render_frame(load_shader(str(folder)), (64, 36), single_frame(frame=frame), **kw)
     d = np.abs(live[..., :3].astype(int) - ours[..., :3].astype(int))
-    assert d.max() <= 2, spec  # measured: 2 (texture), 1 (cubemap, blur)
+    assert d.max() <= 2, spec  # measured: 2 (texture), 1 (cubemap, blur), 0 (keyboard)

@@ -194,6 +194,8 @@ def build(shader: Shader, target: Target) -> Built:
         "fps": DEFAULT_FPS,
         "cube_size": CUBE_SIZE,
         "notes": notes,
+        # a [script] of mouse/key events: replayed when the page jumps to a frame, as CI does
+        "script": bool(shader.manifest and (shader.manifest.mouse or shader.manifest.keys)),
     }
     return built
 

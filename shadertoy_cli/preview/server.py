@@ -6,6 +6,7 @@
     GET  /api/asset/ID      texel data a payload names
     GET  /api/ci.png?...    "what CI sees": render_frame of the page's current inputs
     GET  /api/golden/N.png  the stored reference of golden frame N (with --golden)
+    GET  /api/script?...    the inputs of frames 0..N with the folder's [script] applied
     GET  /files/PATH        a file inside the shader's folder, nothing else (404)
     WS   /ws                pushes {"type": "reload"} on every save; takes the page's compile
                             logs (answered with them mapped to the user's lines) and snapshots
@@ -157,6 +158,23 @@ class PreviewState:
             Path(tmp).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
         return f"{SNAPSHOT_DIR}/{name}"
 
+    def scripted(self, frames: int, fps: float,
+                 mouse: tuple[float, float, float, float]) -> list[dict[str, Any]]:
+        """The inputs of frames 0..``frames`` with the folder's ``[script]`` applied, as
+        ``render`` applies it (``textures.apply_script``): for the page to replay a frame as CI
+        draws it."""
+        from shadertoy_cli.frame import timeline
+        from shadertoy_cli.media.textures import apply_script
+
+        manifest = self.shader.manifest if self.shader is not None else None
+        out = []
+        for f in apply_script(manifest, timeline(count=frames + 1, fps=fps, mouse=mouse)):
+            kb = f.keyboard
+            rows = [[k for k in range(256) if kb[r * 256 + k]] for r in range(3)]
+            out.append({"mouse": list(f.mouse), "keys": dict(zip(("down", "pressed", "toggled"),
+                                                                  rows))})
+        return out
+
     def render_ci(self, inputs: protocol.LiveInputs) -> bytes:
         """PNG bytes of ``render_frame`` of the current shader with the page's inputs."""
         from shadertoy_cli.media.output import png_bytes
@@ -208,6 +226,14 @@ def create_app(state: PreviewState, *, hosts: tuple[str, ...] = LOCAL_HOSTS,
         except ShadertoyError as e:
             return _json({"error": str(e)}, 422)
         return Response(png, media_type="image/png", headers=_HEADERS)
+
+    async def script(request: Request) -> Response:
+        q = dict(request.query_params)
+        try:
+            inputs = protocol.query_inputs({**q, "size": "1x1"})
+        except protocol.BadMessage as e:
+            return _json({"error": str(e)}, 400)
+        return _json(state.scripted(inputs.frame, inputs.fps, inputs.mouse))
 
     async def golden(request: Request) -> Response:
         i = request.path_params["index"]
@@ -282,6 +308,7 @@ def create_app(state: PreviewState, *, hosts: tuple[str, ...] = LOCAL_HOSTS,
         Route("/api/asset/{aid}", asset),
         Route("/api/ci.png", ci),
         Route("/api/golden/{index:int}.png", golden),
+        Route("/api/script", script),
         Route("/files/{path:path}", files),
         WebSocketRoute("/ws", ws_endpoint),
         Mount("/static", StaticFiles(directory=STATIC)),

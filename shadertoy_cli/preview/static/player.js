@@ -258,10 +258,11 @@ function mouseValue() {  // the site's signs (textures.mouse_at)
 function codes(row) { const out = []; row.forEach((v, k) => { if (v) out.push(k); }); return out; }
 
 function currentInputs() {
-  return {time: S.time, frame: S.frame, fps: S.rate, mouse: mouseValue(),
-          size: [S.width, S.height],
-          keys: {down: codes(S.keys.down), pressed: codes(S.keys.pressed),
-                 toggled: codes(S.keys.toggled)}};
+  const live = {mouse: mouseValue(), keys: {down: codes(S.keys.down),
+                pressed: codes(S.keys.pressed), toggled: codes(S.keys.toggled)}};
+  const src = S.scripted || live;  // a replayed frame's mouse and keys, from the server
+  return {time: S.time, frame: S.frame, fps: S.rate, mouse: src.mouse,
+          size: [S.width, S.height], keys: src.keys};
 }
 
 function channelRes(pipe, ch) {
@@ -381,7 +382,7 @@ function drawFrame() {
   gl.bindTexture(gl.TEXTURE_2D, pipe.keyboard);
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
   const kb = new Uint8Array(768);
-  kb.set(S.keys.down, 0); kb.set(S.keys.pressed, 256); kb.set(S.keys.toggled, 512);
+  ["down", "pressed", "toggled"].forEach((row, r) => { for (const k of inputs.keys[row]) kb[r * 256 + k] = 255; });
   gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, 256, 3, gl.RED, gl.UNSIGNED_BYTE, kb);
   gl.bindTexture(gl.TEXTURE_2D, null);
   for (const pg of pipe.passes) drawPass(pipe, pg, inputs);
@@ -412,18 +413,27 @@ function step() {
   drawFrame();
 }
 
-// Show frame `frame` at iTime `time` as render_frame would: buffers simulated from frame 0.
-function jumpTo(time, frame, fps) {
+// Show frame `frame` at iTime `time` as render_frame would: buffers simulated from frame 0,
+// the folder's [script] of mouse and key events replayed (the server applies it).
+async function jumpTo(time, frame, fps, mouse = [0, 0, 0, 0]) {
   if (!S.pipe) return;
   S.playing = false;
+  showPlay();
+  let script = null;
+  if (S.payload.script) {
+    const q = new URLSearchParams({frame: String(frame), fps: String(fps), mouse: mouse.join(",")});
+    const res = await fetch(`/api/script?${q}`, {cache: "no-store"});
+    if (res.ok) script = await res.json();
+  }
   S.rate = fps; S.dt = 1 / fps;
   const first = hasHistory() ? 0 : frame;
   for (let n = first; n <= frame; n++) {
     S.frame = n;
     S.time = n === frame ? time : n / fps;
+    S.scripted = script ? script[n] : null;
     drawFrame();
   }
-  showPlay();
+  S.scripted = null;
   refreshCI();
 }
 
@@ -631,7 +641,7 @@ function pickGolden(i) {
   const go = () => {
     S.mouse = {x: g.mouse[0], y: g.mouse[1], cx: Math.abs(g.mouse[2]), cy: Math.abs(g.mouse[3]),
                down: g.mouse[2] > 0, pressFrame: g.mouse[3] > 0 ? g.frame : (g.mouse[2] !== 0 ? 0 : -1)};
-    jumpTo(g.time, g.frame, g.fps);
+    jumpTo(g.time, g.frame, g.fps, g.mouse);
     $("golden-img").src = g.exists ? `/api/golden/${i}.png` : "";
     $("golden-cap").textContent = `golden reference: ${g.case} ${g.label}`;
   };
