@@ -219,3 +219,34 @@ def test_inputs_and_passes_draw_as_the_renderer_draws_them(chromium, spec, frame
     ours = render_frame(load_shader(str(folder)), (64, 36), single_frame(frame=frame), **kw)
     d = np.abs(live[..., :3].astype(int) - ours[..., :3].astype(int))
     assert d.max() <= 2, spec  # measured: 2 (texture), 1 (cubemap, blur), 0 (keyboard)
+
+
+def test_the_sound_pass_makes_the_renderers_samples(chromium):
+    import base64
+
+    from shadertoy_cli.render.api import render_sound_blocks
+
+    folder = ROOT / "shaders" / "sound"
+    with serving(folder) as server, page_of(chromium, server) as page:
+        page.click("#sound")  # a click: browsers start audio only on a user's gesture
+        st = page.evaluate("stPreview.state()")
+        assert st["sound"] == 60.0 and not st["playingSound"]  # made; paused, so silent
+        page.click("#play")
+        assert page.evaluate("stPreview.state().playingSound")
+        page.click("#play")
+        block = np.frombuffer(base64.b64decode(page.evaluate("stPreview.soundBlock(0)")),
+                              np.uint8).reshape(-1, 4)
+    ours = list(render_sound_blocks(load_shader(str(folder)), 1))[0]
+    # 16 bits a channel, low byte first: compare the samples, not the bytes
+    live = block[:, 0::2].astype(int) + 256 * block[:, 1::2].astype(int)
+    want = ours[:, 0::2].astype(int) + 256 * ours[:, 1::2].astype(int)
+    # and both are the chord sound.glsl computes, to float32's precision: sin(TAU * 440 * t)
+    # of a float32 t near 6 s has an argument near 16000 rad whose last bits two GPUs round
+    # differently (SHADERTOY.md section 10); measured: 4 apart over the first 0.1 s, 29 in all
+    t = np.arange(len(live)) / 44100.0
+    exact = np.stack([0.5 * np.sin(2 * np.pi * f * t) * np.minimum(1.0, t * 20.0)
+                      for f in (440.0, 660.0)], axis=1)
+    q = np.floor((0.5 + 0.5 * exact) * 65536.0)
+    assert np.abs(live - want).max() <= 64
+    assert np.abs(live - q).max() <= 64 and np.abs(want - q).max() <= 64
+    assert np.abs(live - want)[:4410].max() <= 8

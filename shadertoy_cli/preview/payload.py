@@ -39,12 +39,16 @@ FEEDS: dict[str, str] = {
     "iFrame": "frame",
     "iTimeDelta": "time_delta",
     "iFrameRate": "frame_rate",
-    "iTimeOffset": "time_offset",         # Sound only (the page does not play sound)
-    "iSampleOffset": "sample_offset",
+    "iTimeOffset": "time_offset",         # Sound only: the block's first sample / rate
+    "iSampleOffset": "sample_offset",     # Sound only: block index * 512 * 512
 }
 if set(FEEDS) != set(BY_NAME):  # pragma: no cover - a new uniform must say how it is fed
     raise RuntimeError(f"preview: uniforms without a feed: {set(BY_NAME) ^ set(FEEDS)}")
 
+#: Side of a Sound block (SoundRenderer's): 512 x 512 stereo samples, 16 bits per channel.
+SOUND_BLOCK = 512
+#: Seconds of sound the page makes when sound is switched on (the site's WAV export's length).
+SOUND_SECONDS = 60.0
 #: Size of a Cube A face, as the site and the renderer draw it (the page's ``?cube=N`` may
 #: lower it where a software WebGL2 is slow).
 CUBE_SIZE = 1024
@@ -167,13 +171,12 @@ def build(shader: Shader, target: Target) -> Built:
     names = set(shader.passes)
     passes = []
     for p in shader.in_render_order():
+        # the Sound pass is drawn into 512x512 blocks of samples when sound is switched on,
+        # not every frame
         entry: dict[str, Any] = {"name": p.name, "kind": p.kind.value,
                                  "file": target.relative(p.path), "drawn": p.kind is not PassKind.SOUND}
         if p.kind is PassKind.SOUND:
-            notes.append("the Sound pass is not played by the preview (render it with "
-                         "`shadertoy render SHADER -o sound.wav`)")
-            passes.append(entry)
-            continue
+            entry["block"] = SOUND_BLOCK
         # the site compiles the user's code unchanged; the browser zero-initialises by itself
         asm = assemble(p, shader.common, zero_init=False)
         built.assembled[p.name] = asm
@@ -193,6 +196,7 @@ def build(shader: Shader, target: Target) -> Built:
         "sample_rate": SAMPLE_RATE,
         "fps": DEFAULT_FPS,
         "cube_size": CUBE_SIZE,
+        "sound_seconds": SOUND_SECONDS,
         "notes": notes,
         # a [script] of mouse/key events: replayed when the page jumps to a frame, as CI does
         "script": bool(shader.manifest and (shader.manifest.mouse or shader.manifest.keys)),

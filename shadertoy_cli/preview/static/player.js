@@ -179,7 +179,7 @@ function compile(src) {
 
 // --- building a pipeline from a payload --------------------------------------------------
 async function build(payload) {
-  const drawn = payload.passes.filter((p) => p.drawn);
+  const drawn = payload.passes.filter((p) => p.source !== undefined);
   const results = drawn.map((p) => [p, compile(p.source)]);
   for (const [p, r] of results) {
     if (r.log.trim() || r.linkFailed) sendLog(payload.version, p.name, r);
@@ -200,10 +200,10 @@ async function build(payload) {
   }
   const [w, h] = [S.width, S.height];
   const cube = cubeOverride > 0 ? Math.min(cubeOverride, payload.cube_size) : payload.cube_size;
-  const pipe = {passes: [], targets: {}, assets, w, h, cube, keyboard: null};
+  const pipe = {passes: [], targets: {}, assets, w, h, cube, keyboard: null, sound: null};
   for (const [p, r] of results) {
     const loc = (name) => gl.getUniformLocation(r.prog, name);
-    pipe.passes.push({
+    (p.drawn ? pipe.passes : []).push({
       p, prog: r.prog,
       uniforms: p.uniforms.map((u) => ({...u, loc: loc(u.name)})).filter((u) => u.loc),
       samplers: p.samplers.map(([name, unit]) => [loc(name), unit]).filter(([l]) => l),
@@ -211,6 +211,7 @@ async function build(payload) {
       cube: p.cube ? {viewport: loc(p.cube.viewport), corners: loc(p.cube.corners),
                       faces: p.cube.faces} : null,
     });
+    if (p.kind === "sound") pipe.sound = soundPass(p, r.prog, loc);
     if (p.kind === "buffer") pipe.targets[p.name] = makeTarget(w, h);
     if (p.kind === "cubemap") pipe.targets[p.name] = makeCubeTarget(cube);
   }
@@ -229,6 +230,11 @@ async function build(payload) {
 function destroy(pipe) {
   if (!pipe) return;
   for (const pg of pipe.passes) gl.deleteProgram(pg.prog);
+  if (pipe.sound) {
+    gl.deleteProgram(pipe.sound.prog);
+    gl.deleteFramebuffer(pipe.sound.fbo);
+    gl.deleteTexture(pipe.sound.tex);
+  }
   for (const t of Object.values(pipe.targets)) {
     t.tex.forEach((x) => gl.deleteTexture(x));
     t.fbo.flat().forEach((x) => gl.deleteFramebuffer(x));
@@ -311,7 +317,9 @@ function feed(name, ctx) {
     case "frame": return ctx.inputs.frame;
     case "time_delta": return S.dt;
     case "frame_rate": return ctx.inputs.fps;
-    default: return 0;  // time_offset, sample_offset: Sound only, never drawn here
+    case "sample_offset": return ctx.sampleOffset;
+    case "time_offset": return ctx.sampleOffset / S.payload.sample_rate;
+    default: throw new Error(`no feed ${name}`);
   }
 }
 
@@ -398,10 +406,83 @@ function hasHistory() {
   return !!S.payload && S.payload.passes.some((p) => p.kind === "buffer" || p.kind === "cubemap");
 }
 
+// --- sound ---------------------------------------------------------------------------------
+function soundPass(p, prog, loc) {
+  const n = p.block;
+  const tex = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, tex);
+  gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, n, n);
+  gl.bindTexture(gl.TEXTURE_2D, null);
+  const fbo = gl.createFramebuffer();
+  gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+  gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, tex, 0);
+  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  return {p, prog, tex, fbo, n,
+          uniforms: p.uniforms.map((u) => ({...u, loc: loc(u.name)})).filter((u) => u.loc),
+          samplers: p.samplers.map(([name, unit]) => [loc(name), unit]).filter(([l]) => l)};
+}
+
+// Block `index` of the Sound pass as the renderer draws it (SoundRenderer.block): texel (x, y)
+// is sample index*512*512 + y*512 + x, as (L.lo, L.hi, R.lo, R.hi). Frame inputs of frame 0.
+function soundBlock(pipe, index) {
+  const sp = pipe.sound;
+  const n = sp.n;
+  gl.bindVertexArray(vao);
+  const res = bindChannels(pipe, sp);
+  gl.useProgram(sp.prog);
+  const inputs = {time: 0, frame: 0, fps: S.payload.fps, mouse: [0, 0, 0, 0]};
+  const ctx = {w: n, h: n, inputs, res, sampleOffset: index * n * n};
+  for (const u of sp.uniforms) setUniform(u, feed(u.feed, ctx));
+  for (const [l, unit] of sp.samplers) gl.uniform1i(l, unit);
+  gl.bindFramebuffer(gl.FRAMEBUFFER, sp.fbo);
+  gl.viewport(0, 0, n, n);
+  gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+  const px = new Uint8Array(n * n * 4);
+  gl.readPixels(0, 0, n, n, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  unbindChannels();
+  return px;
+}
+
+// Switch sound on (needs a click: browsers start audio only on a user's gesture): draw the
+// blocks for payload.sound_seconds, decode each 16-bit sample to [-1, 1], play from iTime.
+function soundToggle() {
+  if (!S.pipe || !S.pipe.sound) return;
+  S.soundOn = !S.soundOn;
+  $("sound").classList.toggle("on", S.soundOn);
+  if (S.soundOn && !S.audio) S.audio = new AudioContext({sampleRate: S.payload.sample_rate});
+  if (S.soundOn && !S.pipe.audioBuffer) {
+    const sp = S.pipe.sound, per = sp.n * sp.n;
+    const total = Math.ceil(S.payload.sound_seconds * S.payload.sample_rate);
+    const buf = S.audio.createBuffer(2, total, S.payload.sample_rate);
+    const L = buf.getChannelData(0), R = buf.getChannelData(1);
+    for (let b = 0; b * per < total; b++) {
+      const px = soundBlock(S.pipe, b);
+      for (let k = 0; k < per && b * per + k < total; k++) {
+        L[b * per + k] = (px[4 * k] + 256 * px[4 * k + 1]) / 32767.5 - 1;
+        R[b * per + k] = (px[4 * k + 2] + 256 * px[4 * k + 3]) / 32767.5 - 1;
+      }
+    }
+    S.pipe.audioBuffer = buf;
+  }
+  syncSound();
+}
+
+function syncSound() {
+  if (S.source) { try { S.source.stop(); } catch (e) { /* not started */ } S.source = null; }
+  const buf = S.pipe && S.pipe.audioBuffer;
+  if (!S.soundOn || !S.playing || !buf || S.time >= buf.duration) return;
+  S.source = S.audio.createBufferSource();
+  S.source.buffer = buf;
+  S.source.connect(S.audio.destination);
+  S.source.start(0, S.time);
+}
+
 // --- time ----------------------------------------------------------------------------------
 function restart() {
   S.time = 0; S.frame = 0; S.last = null; S.dt = 1 / S.payload_fps(); S.rate = S.payload_fps();
   drawFrame();
+  syncSound();
 }
 S.payload_fps = () => (S.payload ? S.payload.fps : 60);
 
@@ -496,9 +577,12 @@ async function apply(payload) {
     return;
   }
   destroy(S.pipe);
+  if (S.source) { try { S.source.stop(); } catch (e) { /* not started */ } S.source = null; }
   S.pipe = pipe;
   S.payload = payload;
   S.failed = false;
+  $("sound").hidden = !pipe.sound;
+  if (S.soundOn && pipe.sound) { S.soundOn = false; soundToggle(); }
   renderOverlay();
   setStatus(`v${payload.version}: ok`, false);
   restart();  // buffers and time restart on every new version, as on the site
@@ -702,7 +786,8 @@ function pointer(ev) {
 }
 
 function wire() {
-  $("play").onclick = () => { S.playing = !S.playing; showPlay(); if (!S.playing) refreshCI(); };
+  $("play").onclick = () => { S.playing = !S.playing; showPlay(); syncSound(); if (!S.playing) refreshCI(); };
+  $("sound").onclick = soundToggle;
   $("restart").onclick = () => { if (S.pipe) restart(); refreshCI(); };
   $("step").onclick = () => { S.playing = false; showPlay(); step(); refreshCI(); };
   $("scrub").oninput = (e) => {
@@ -711,6 +796,7 @@ function wire() {
     S.playing = false; showPlay();
     S.time = t; S.frame = Math.round(t * fps); S.dt = 1 / fps; S.rate = fps;
     drawFrame();
+    syncSound();
     refreshCI();
   };
   $("res").onchange = (e) => { const s = parseSize(e.target.value); if (s) resize(s[0], s[1]); };
@@ -747,7 +833,9 @@ window.stPreview = {
   state: () => ({version: S.version, wanted: S.wanted, failed: S.failed, playing: S.playing,
                  time: S.time, frame: S.frame - 1, draws: S.draws, width: S.width,
                  height: S.height, lint: S.lint, browser: S.browser, ready: !!S.pipe,
-                 inputs: S.lastInputs, ci: S.ciResult || null, ciBusy: S.ciBusy}),
+                 inputs: S.lastInputs, ci: S.ciResult || null, ciBusy: S.ciBusy,
+                 sound: S.soundOn && S.pipe && S.pipe.audioBuffer ? S.pipe.audioBuffer.duration : 0,
+                 playingSound: !!S.source}),
   pixels: () => {  // the canvas, top row first, base64
     const px = livePixels();
     let s = "";
@@ -758,6 +846,12 @@ window.stPreview = {
   play: () => { S.playing = true; showPlay(); },
   step: (n = 1) => { S.playing = false; showPlay(); for (let i = 0; i < n; i++) step(); return S.frame - 1; },
   jumpTo, toggleCI, restart: () => restart(),
+  soundBlock: (index) => {  // a Sound block's bytes, base64
+    const px = soundBlock(S.pipe, index);
+    let s = "";
+    for (let i = 0; i < px.length; i += 0x8000) s += String.fromCharCode.apply(null, px.subarray(i, i + 0x8000));
+    return btoa(s);
+  },
 };
 
 if (!initGL()) {
