@@ -140,9 +140,10 @@ def test_binding_another_host_warns_that_the_folder_is_exposed(folder, monkeypat
 
     served = []
     monkeypatch.setattr(server_mod.PreviewServer, "serve", lambda self: served.append(self))
-    r = CliRunner().invoke(cli, ["preview", str(folder), "--port", "0", "--host", "0.0.0.0"])
+    # (a loopback address that is not 127.0.0.1: tests never listen beyond this machine)
+    r = CliRunner().invoke(cli, ["preview", str(folder), "--port", "0", "--host", "127.0.0.2"])
     assert r.exit_code == 0, r.output
-    assert f"warning: listening on 0.0.0.0: anyone who can reach this machine" in r.stderr
+    assert "warning: listening on 127.0.0.2: anyone who can reach this machine" in r.stderr
     assert str(folder) in r.stderr
     r = CliRunner().invoke(cli, ["preview", str(folder), "--port", "0"])
     assert "warning" not in r.stderr and "at http://127.0.0.1:" in r.stderr

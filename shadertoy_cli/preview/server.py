@@ -263,8 +263,9 @@ def create_app(state: PreviewState, *, hosts: tuple[str, ...] = LOCAL_HOSTS,
                 if raw["type"] == "websocket.disconnect":
                     break
                 try:
-                    msg = protocol.parse_message(raw.get("text") if raw.get("text") is not None
-                                                 else raw.get("bytes") or b"")
+                    text = raw.get("text")
+                    msg = protocol.parse_message(text if isinstance(text, str)
+                                                 else bytes(raw.get("bytes") or b""))
                 except protocol.BadMessage as e:
                     await ws.send_json({"type": "error", "message": f"refused: {e}"})
                     continue
@@ -341,7 +342,7 @@ class PreviewServer:
 
         self.state = PreviewState(target, golden=golden, lint=lint, log=log)
         self.state.reload()
-        hosts = LOCAL_HOSTS if host in LOCAL_HOSTS else (*LOCAL_HOSTS, host)
+        hosts: tuple[str, ...] = LOCAL_HOSTS if host in LOCAL_HOSTS else (*LOCAL_HOSTS, host)
         if host in ("0.0.0.0", "::"):
             hosts = ("*",)  # exposed on every interface: any name reaches it (the CLI warns)
         self.app = create_app(self.state, hosts=hosts)
