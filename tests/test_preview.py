@@ -250,3 +250,21 @@ def test_the_sound_pass_makes_the_renderers_samples(chromium):
     assert np.abs(live - want).max() <= 64
     assert np.abs(live - q).max() <= 64 and np.abs(want - q).max() <= 64
     assert np.abs(live - want)[:4410].max() <= 8
+
+
+def test_saving_shadertoy_toml_reloads_and_a_bad_one_is_shown(chromium, tmp_path):
+    # red = iChannelResolution[0].x / 256: 1 once iChannel0 is bound to the 256x3 keyboard
+    write(tmp_path, "image.glsl", """
+        void mainImage(out vec4 c, in vec2 f)
+        {
+            c = vec4(iChannelResolution[0].x / 256.0, 0.0, 0.0, 1.0);
+        }
+    """)
+    with serving(tmp_path) as server, page_of(chromium, server) as page:
+        assert pixels(page)[0, 0, 0] == 0
+        toml = write(tmp_path, "shadertoy.toml", "[image]\niChannel0 = { keyboard = true }\n")
+        poll(lambda: pixels(page)[0, 0, 0] == 255)
+        toml.write_text("[image]\niChannel0 = { keyboard = tru }\n", encoding="utf-8")
+        poll(lambda: page.evaluate("stPreview.state().failed"))
+        assert page.inner_text("#lint-list").startswith("shadertoy.toml:2")
+        assert pixels(page)[0, 0, 0] == 255  # the last good frame stays

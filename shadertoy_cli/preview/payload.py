@@ -206,7 +206,12 @@ def build(shader: Shader, target: Target) -> Built:
 
 def failed(err: ShadertoyError, target: Target) -> Built:
     """The payload of a shader that cannot be loaded: its error, to show over the last frame."""
-    d = Diagnostic.from_error(err, target.spec)
+    if err.path is None:  # a message that still carries its place in its text
+        from shadertoy_cli.lint.engine import _error_diag
+
+        d = _error_diag(err)
+    else:
+        d = Diagnostic.from_error(err, target.spec)
     return Built({"ok": False, "title": target.name, "passes": [], "notes": [],
                   "diagnostics": [diagnostic_json(d, target)]})
 
