@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 import re
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 from shadertoy_cli import __version__
 
@@ -44,6 +44,8 @@ _PASS_FILE_NAMES = {filename: name for name, (_, filename) in PASS_FILES.items()
 class LintResult:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     shaders: int = 0  # shaders linted
+    #: the compiler whose verdict this is: "glslang" (glslangValidator) or "browser" (ANGLE)
+    engine: str = "glslang"
 
     @property
     def errors(self) -> int:
@@ -465,27 +467,34 @@ def _github_escape(text: str, prop: bool = False) -> str:
     return text
 
 
-#: SARIF's rule for glslang's own messages (they have no code)
-_GLSLANG_RULE = {"id": "glslang",
-                 "shortDescription": {"text": "GLSL ES 3.00 compile error (glslangValidator, "
-                                              "as the site's WebGL2 compiler reports it)"},
-                 "defaultConfiguration": {"level": "error"}}
+#: SARIF's rule of the compiler's own messages (they have no code), per engine
+_COMPILER_RULES: dict[str, dict[str, Any]] = {
+    "glslang": {"id": "glslang",
+                "shortDescription": {"text": "GLSL ES 3.00 compile error (glslangValidator, "
+                                             "as the site's WebGL2 compiler reports it)"},
+                "defaultConfiguration": {"level": "error"}},
+    "browser": {"id": "webgl2",
+                "shortDescription": {"text": "GLSL ES 3.00 compile error (the browser's WebGL2 "
+                                             "compiler, ANGLE, as the site sees it)"},
+                "defaultConfiguration": {"level": "error"}},
+}
 
 
-def _sarif_rules() -> list[dict]:
-    """SARIF's ``tool.driver.rules``: one per site rule, then glslang's."""
+def _sarif_rules(engine: str = "glslang") -> list[dict]:
+    """SARIF's ``tool.driver.rules``: one per site rule, then the compiler's."""
     return [{"id": r.code, "shortDescription": {"text": r.summary},
              "fullDescription": {"text": r.description},
              "defaultConfiguration": {"level": r.severity}}
-            for r in checks.RULES] + [_GLSLANG_RULE]
+            for r in checks.RULES] + [_COMPILER_RULES.get(engine, _COMPILER_RULES["glslang"])]
 
 
 def _sarif(result: LintResult) -> dict:
-    rules = _sarif_rules()
+    rules = _sarif_rules(result.engine)
+    compiler_rule = rules[-1]["id"]
     index = {r["id"]: i for i, r in enumerate(rules)}
     results = []
     for d in result.diagnostics:
-        rule = d.code or "glslang"
+        rule = d.code or compiler_rule
         loc: dict = {"artifactLocation": {"uri": Path(d.path).as_posix()}}
         if d.line is not None:
             region: dict = {"startLine": d.line}
@@ -528,7 +537,8 @@ def format_report(result: LintResult, fmt: str = "gcc") -> str:
                 props.append(f"line={d.line}")
                 if d.column is not None:
                     props.append(f"col={d.column}")
-            props.append(f"title={_github_escape(d.code or 'glslang', True)}")
+            title = d.code or _COMPILER_RULES.get(result.engine, _COMPILER_RULES["glslang"])["id"]
+            props.append(f"title={_github_escape(title, True)}")
             lines.append(f"::{kind} {','.join(props)}::{_github_escape(d.message)}\n")
         return "".join(lines)
     raise ValueError(f"unknown format {fmt!r}")
