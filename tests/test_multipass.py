@@ -10,11 +10,12 @@ import pytest
 
 from shadertoy_cli import errors
 from shadertoy_cli.frame import FrameInputs, single_frame, timeline
-from shadertoy_cli.media.textures import keyboard_at, mouse_at, write_volume
+from shadertoy_cli.media.textures import write_volume
 from shadertoy_cli.render.job import RenderJob, resolve, run_render
 from shadertoy_cli.manifest import KeyEvent, MouseEvent
 from shadertoy_cli.media.output import read_image, write_still
-from shadertoy_cli.render.api import iter_frames, render_frame, with_history
+from shadertoy_cli.render.api import iter_frames, render_frame
+from shadertoy_cli.render.plan import keyboard_at, mouse_at, with_history
 from shadertoy_cli.shader import load_shader
 
 SIZE = (8, 4)

@@ -1,4 +1,4 @@
-"""Channel inputs as pixel data: image files, cubemaps, volumes, the keyboard and scripted mouse.
+"""Channel inputs as pixel data: image files, cubemaps, volumes.
 
 Pure numpy (files read with OpenImageIO); the renderer turns these arrays into GL textures.
 """
@@ -6,14 +6,11 @@ Pure numpy (files read with OpenImageIO); the renderer turns these arrays into G
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from shadertoy_cli.errors import InputError
-from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.manifest import KeyEvent, Manifest, MouseEvent
 from shadertoy_cli.media.output import read_image
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bmp", ".tga",
@@ -100,74 +97,3 @@ def write_volume(path: str | Path, voxels: np.ndarray) -> None:
     header = b"BIN\0" + struct.pack("<IIIBBH", x, y, z, ch, 0, fmt)
     Path(path).write_bytes(header + np.ascontiguousarray(voxels).tobytes())
 
-
-# --- scripted interaction ---------------------------------------------------------------------
-
-def mouse_at(events: list[MouseEvent], frame: int) -> tuple[float, float, float, float]:
-    """iMouse on ``frame`` from a scripted path, with the site's signs: xy follows the pointer
-    while the button is held; zw is where it was pressed; z > 0 while held and negated on
-    release; w > 0 only on the frame of the press."""
-    x = y = cx = cy = 0.0
-    down = False
-    press_frame = -1
-    for ev in events:
-        if ev.frame > frame:
-            break
-        if ev.down:
-            if not down:
-                cx, cy, press_frame = ev.x, ev.y, ev.frame
-            x, y, down = ev.x, ev.y, True
-        else:
-            down = False
-    if press_frame < 0:
-        return (0.0, 0.0, 0.0, 0.0)
-    z = cx if down else -abs(cx)
-    w = cy if (down and press_frame == frame) else -abs(cy)
-    return (x, y, z, w)
-
-
-@dataclass(frozen=True)
-class KeyboardState:
-    down: bytes  # 256 bytes: 255 = held
-    pressed: bytes  # went down on this frame
-    toggled: bytes
-
-    def texture(self) -> bytes:
-        """The site's 256x3 keyboard texture, row 0 = down, 1 = pressed, 2 = toggled."""
-        return self.down + self.pressed + self.toggled
-
-
-def keyboard_at(events: list[KeyEvent], frame: int) -> KeyboardState:
-    down = bytearray(256)
-    pressed = bytearray(256)
-    toggled = bytearray(256)
-    for ev in events:
-        if ev.frame > frame:
-            break
-        if ev.down:
-            if not down[ev.keycode]:
-                toggled[ev.keycode] ^= 255
-                if ev.frame == frame:
-                    pressed[ev.keycode] = 255
-            down[ev.keycode] = 255
-        else:
-            down[ev.keycode] = 0
-    return KeyboardState(bytes(down), bytes(pressed), bytes(toggled))
-
-
-def apply_script(manifest: Manifest | None, frames: list[FrameInputs]) -> list[FrameInputs]:
-    """Frames with the manifest's scripted input: key events always, the mouse path on frames
-    whose mouse was not given explicitly (all zero)."""
-    from dataclasses import replace
-
-    if manifest is None or not (manifest.mouse or manifest.keys):
-        return frames
-    out = []
-    for f in frames:
-        kw: dict = {}
-        if manifest.mouse and not any(f.mouse):
-            kw["mouse"] = mouse_at(manifest.mouse, f.frame)
-        if manifest.keys:
-            kw["keyboard"] = keyboard_at(manifest.keys, f.frame).texture()
-        out.append(replace(f, **kw))
-    return out

@@ -18,7 +18,7 @@ import sys
 import threading
 import time
 import traceback
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
@@ -27,6 +27,7 @@ from shadertoy_cli import errors
 
 from shadertoy_cli.checks import rules as checks
 from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.render.plan import plan_frames
 from shadertoy_cli.shader import Shader
 
 #: Default limit for the GL work of one frame (and for compiling), in seconds.
@@ -261,42 +262,6 @@ def _describe(shader: Shader, inputs: FrameInputs | None, timeout: float) -> str
     return (f"{shader.path}: error: frame {inputs.frame} (iTime={inputs.time:g}) did not finish "
             f"within {timeout:g} s; the shader may loop forever or be too slow at this size "
             "(raise --timeout to allow more)")
-
-
-def needs_history(shader: Shader) -> bool:
-    """Whether frame N depends on frames before it (the shader has buffers or Cube A)."""
-    return any(p.kind.value in ("buffer", "cubemap") for p in shader.passes.values())
-
-
-def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
-    """The frames to draw so stateful passes reach ``frames``: 0..last at the same fps, with the
-    requested ones marked to be sent back. Frames already consecutive from 0 cost nothing extra."""
-    if not frames:
-        return [], []
-    fps = frames[0].fps
-    wanted = {f.frame: f for f in frames}
-    last = max(wanted)
-    base = frames[0]
-    out, emit = [], []
-    for n in range(last + 1):
-        f = wanted.get(n) or replace(base, time=n / fps, frame=n,
-                                     mouse=base.mouse, keyboard=base.keyboard)
-        out.append(f)
-        emit.append(n in wanted)
-    return out, emit
-
-
-def plan_frames(shader: Shader,
-                frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
-    """What to draw for ``frames``: with buffers, every frame from 0 (those asked for flagged
-    True, the rest only advance the state); and the manifest's scripted input applied."""
-    from shadertoy_cli.media.textures import apply_script
-
-    if needs_history(shader):
-        drawn, emit = with_history(frames)
-    else:
-        drawn, emit = list(frames), [True] * len(frames)
-    return apply_script(shader.manifest, drawn), emit
 
 
 def iter_frames(

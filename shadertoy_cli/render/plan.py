@@ -1,0 +1,120 @@
+"""Frame planning, pure: which frames to draw for the frames asked, with what scripted input.
+
+A shader with buffers (or Cube A) carries state from frame to frame, so frame N is the site's
+frame N only when every frame before it was drawn: :func:`plan_frames` draws them all, flagging
+the ones asked for. The manifest's scripted mouse and keys become each frame's iMouse and
+keyboard texture here too, so a frame stays a pure function of its :class:`FrameInputs`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Sequence
+
+from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.manifest import KeyEvent, Manifest, MouseEvent
+from shadertoy_cli.shader import Shader
+
+
+def needs_history(shader: Shader) -> bool:
+    """Whether frame N depends on frames before it (the shader has buffers or Cube A)."""
+    return any(p.kind.value in ("buffer", "cubemap") for p in shader.passes.values())
+
+
+def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
+    """The frames to draw so stateful passes reach ``frames``: 0..last at the same fps, with the
+    requested ones marked to be sent back. Frames already consecutive from 0 cost nothing extra."""
+    if not frames:
+        return [], []
+    fps = frames[0].fps
+    wanted = {f.frame: f for f in frames}
+    last = max(wanted)
+    base = frames[0]
+    out, emit = [], []
+    for n in range(last + 1):
+        f = wanted.get(n) or replace(base, time=n / fps, frame=n,
+                                     mouse=base.mouse, keyboard=base.keyboard)
+        out.append(f)
+        emit.append(n in wanted)
+    return out, emit
+
+
+def plan_frames(shader: Shader,
+                frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
+    """What to draw for ``frames``: with buffers, every frame from 0 (those asked for flagged
+    True, the rest only advance the state); and the manifest's scripted input applied."""
+    if needs_history(shader):
+        drawn, emit = with_history(frames)
+    else:
+        drawn, emit = list(frames), [True] * len(frames)
+    return apply_script(shader.manifest, drawn), emit
+
+
+# --- scripted interaction ---------------------------------------------------------------------
+
+def mouse_at(events: list[MouseEvent], frame: int) -> tuple[float, float, float, float]:
+    """iMouse on ``frame`` from a scripted path, with the site's signs: xy follows the pointer
+    while the button is held; zw is where it was pressed; z > 0 while held and negated on
+    release; w > 0 only on the frame of the press."""
+    x = y = cx = cy = 0.0
+    down = False
+    press_frame = -1
+    for ev in events:
+        if ev.frame > frame:
+            break
+        if ev.down:
+            if not down:
+                cx, cy, press_frame = ev.x, ev.y, ev.frame
+            x, y, down = ev.x, ev.y, True
+        else:
+            down = False
+    if press_frame < 0:
+        return (0.0, 0.0, 0.0, 0.0)
+    z = cx if down else -abs(cx)
+    w = cy if (down and press_frame == frame) else -abs(cy)
+    return (x, y, z, w)
+
+
+@dataclass(frozen=True)
+class KeyboardState:
+    down: bytes  # 256 bytes: 255 = held
+    pressed: bytes  # went down on this frame
+    toggled: bytes
+
+    def texture(self) -> bytes:
+        """The site's 256x3 keyboard texture, row 0 = down, 1 = pressed, 2 = toggled."""
+        return self.down + self.pressed + self.toggled
+
+
+def keyboard_at(events: list[KeyEvent], frame: int) -> KeyboardState:
+    down = bytearray(256)
+    pressed = bytearray(256)
+    toggled = bytearray(256)
+    for ev in events:
+        if ev.frame > frame:
+            break
+        if ev.down:
+            if not down[ev.keycode]:
+                toggled[ev.keycode] ^= 255
+                if ev.frame == frame:
+                    pressed[ev.keycode] = 255
+            down[ev.keycode] = 255
+        else:
+            down[ev.keycode] = 0
+    return KeyboardState(bytes(down), bytes(pressed), bytes(toggled))
+
+
+def apply_script(manifest: Manifest | None, frames: list[FrameInputs]) -> list[FrameInputs]:
+    """Frames with the manifest's scripted input: key events always, the mouse path on frames
+    whose mouse was not given explicitly (all zero)."""
+    if manifest is None or not (manifest.mouse or manifest.keys):
+        return frames
+    out = []
+    for f in frames:
+        kw: dict = {}
+        if manifest.mouse and not any(f.mouse):
+            kw["mouse"] = mouse_at(manifest.mouse, f.frame)
+        if manifest.keys:
+            kw["keyboard"] = keyboard_at(manifest.keys, f.frame).texture()
+        out.append(replace(f, **kw))
+    return out
