@@ -116,11 +116,11 @@ class SaveAllAtClose:
 def bench_ablation() -> dict:
     """Each choice behind the two-buffer GIF's ratio, undone one at a time in the same run: the
     encoder thread's lower priority, the worker drawing ahead of the reader, streaming the GIF."""
-    from shadertoy_cli.render import api as render
+    from shadertoy_cli.render import worker
 
     shader = load_shader(ROOT / "shaders" / "blur")
     frames = timeline(count=FRAMES, fps=FPS)
-    shipped = (output.ENCODER_NICE, render.RUN_AHEAD_BYTES)
+    shipped = (output.ENCODER_NICE, worker.RUN_AHEAD_BYTES)
     variants = {
         "as shipped": shipped,
         "encoder at normal priority": (0, shipped[1]),
@@ -133,8 +133,8 @@ def bench_ablation() -> dict:
         with tempfile.TemporaryDirectory() as d:
             for rep in range(REPS):
                 for name, (nice, ahead) in variants.items():
-                    output.ENCODER_NICE, render.RUN_AHEAD_BYTES = nice, ahead
-                    render._drop_worker()  # the worker takes the settings when it starts
+                    output.ENCODER_NICE, worker.RUN_AHEAD_BYTES = nice, ahead
+                    worker.drop_shared()  # the worker takes the settings when it starts
                     if name == "as shipped":
                         draws.append(pure_draw(shader, frames)[0])
                     else:
@@ -142,8 +142,8 @@ def bench_ablation() -> dict:
                     writer = SaveAllAtClose if "save_all" in name else output.GifWriter
                     gifs[name].append(gif_job(shader, frames, Path(d) / "x.gif", writer))
     finally:
-        output.ENCODER_NICE, render.RUN_AHEAD_BYTES = shipped
-        render._drop_worker()
+        output.ENCODER_NICE, worker.RUN_AHEAD_BYTES = shipped
+        worker.drop_shared()
     draw = min(draws)
     return {"draw_ms_per_frame": 1000 * draw / FRAMES,
             "gif_ratio": {k: min(v) / draw for k, v in gifs.items()}}
@@ -172,9 +172,9 @@ def bench_startup() -> dict:
 
 def bench_stages() -> dict:
     """Context, compile, draw, readback, encode for one 640x360 frame of the draw-heavy shader."""
-    from shadertoy_cli.render.api import _drop_worker
+    from shadertoy_cli.render.worker import drop_shared
 
-    _drop_worker()  # a fresh worker, so the context cost is measured
+    drop_shared()  # a fresh worker, so the context cost is measured
     shader = load_shader(ROOT / "shaders" / "marcher.glsl")
     stats: list = []
     arrs = [a.copy() for a in iter_frames(shader, SIZE, timeline(count=5, fps=FPS), stats=stats)]

@@ -13,7 +13,7 @@ from PIL import Image
 
 from shadertoy_cli.media import output
 
-from shadertoy_cli.render import api as render
+from shadertoy_cli.render import worker
 from shadertoy_cli.errors import OutputError
 
 W, H = 64, 32
@@ -179,9 +179,9 @@ class SlowPipe:
 
 
 def test_outbox_lets_the_gl_thread_run_ahead_within_its_limit(monkeypatch):
-    monkeypatch.setattr(render, "RUN_AHEAD_BYTES", 3000)
+    monkeypatch.setattr(worker, "RUN_AHEAD_BYTES", 3000)
     pipe = SlowPipe()
-    out = render._Outbox(pipe)
+    out = worker.Outbox(pipe)
     for i in range(3):  # 3 x 1000 bytes queue at once while nothing reaches the parent
         out.send(("frame", i), np.full(1000, i, np.uint8))
     blocked = threading.Event()
@@ -212,7 +212,7 @@ def test_outbox_lets_the_gl_thread_run_ahead_within_its_limit(monkeypatch):
 
 def test_outbox_reports_a_parent_that_has_gone():
     pipe = SlowPipe(fail=True)
-    out = render._Outbox(pipe)
+    out = worker.Outbox(pipe)
     out.send(("frame", 0), np.zeros(10, np.uint8))
     pipe.gate.release()
     until = time.monotonic() + 5

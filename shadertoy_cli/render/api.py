@@ -1,41 +1,37 @@
-"""The public rendering API: frames of a shader, drawn in a worker process that can be killed.
+"""The public rendering API: frames and sound of a shader, drawn in a worker process.
 
-A GL draw cannot be interrupted from inside, so a shader that loops forever would hang the
-process that issued it. All GL work therefore runs in a child process; the parent waits for
-each frame with a deadline and kills the child when it passes. The child sends frames from a
-thread of its own, so it draws ahead of a parent busy encoding (up to RUN_AHEAD_BYTES of frames
-queued): readback, transfer and encoding overlap with drawing (docs/bench.md measures this).
-
-One worker is kept alive and reused between calls (a context costs ~0.2 s to make).
+GL runs in a worker process that can be killed (:mod:`shadertoy_cli.render.worker`); these
+functions plan the frames (:mod:`shadertoy_cli.render.plan`), send the worker one job
+(:mod:`shadertoy_cli.render.protocol`) and hand back what it sends, each reply within its limit:
+compiling within ``compile_timeout``, each frame within ``timeout``.
 """
 
 from __future__ import annotations
 
-import atexit
-import collections
-import multiprocessing as mp
-import sys
-import threading
 import time
-import traceback
 from dataclasses import dataclass
 from typing import Any, Iterable, Iterator, Sequence
 
 import numpy as np
 
 from shadertoy_cli import errors
-
 from shadertoy_cli.checks import rules as checks
 from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.render.plan import plan_frames
+from shadertoy_cli.render import worker as workers
+from shadertoy_cli.render.plan import InOrder, hand_back, plan_frames
+from shadertoy_cli.render.protocol import (Block, Compiled, Done, Drawn, Frame, FramesRequest,
+                                           Info, InfoRequest, Reply, SoundRequest)
 from shadertoy_cli.shader import Shader
 
-#: Default limit for the GL work of one frame (and for compiling), in seconds.
+#: Default limit for the GL work of one frame, in seconds.
 DEFAULT_TIMEOUT = 60.0
 #: Default limit for making the context and compiling every pass, in seconds: apart from the
 #: frames', since a cold compile of a big shader can take longer than one of its frames.
 DEFAULT_COMPILE_TIMEOUT = 60.0
 MAX_SIZE = 16384
+
+_COMPILE_OPTION = "raise --compile-timeout to allow more"
+_FRAME_OPTION = "raise --timeout to allow more"
 
 
 @dataclass(frozen=True)
@@ -53,215 +49,28 @@ def _check_size(size: tuple[int, int]) -> tuple[int, int]:
     return w, h
 
 
-# --- the worker process ----------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class RenderRequest:
-    """One job for the worker: what to draw and which frames to send back."""
-
-    shader: Shader
-    size: tuple[int, int]
-    frames: tuple[FrameInputs, ...]
-    #: per frame: read it back and send it (False: drawn only to advance buffer state)
-    emit: tuple[bool, ...]
-    float_output: bool = False
-    zero_init: bool = True
-    draw_only: bool = False
-    stand_in: str | None = None
-    cube_size: int = 1024
+def _deadline(limit: float | None) -> float | None:
+    return None if limit is None else time.monotonic() + limit
 
 
-#: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
-RUN_AHEAD_BYTES = 32 << 20
+def _expect(msg: Reply, kind: type) -> Any:
+    if not isinstance(msg, kind):  # a bug in the protocol, not in the shader
+        raise errors.ShadertoyError(f"internal error: the GL worker sent {type(msg).__name__} "
+                                    f"where {kind.__name__} was due")
+    return msg
 
 
-class _Outbox:
-    """The worker's sending side: messages go out in order from a thread of their own.
-
-    A frame is far larger than the pipe's buffer, so sending it blocks until the parent has read
-    it all. Sent from the GL thread, that would stall drawing whenever the parent is busy
-    encoding; from here, the GL thread draws the next frames meanwhile (up to
-    :data:`RUN_AHEAD_BYTES` queued, and always at least one frame)."""
-
-    def __init__(self, conn: Any) -> None:
-        self.conn = conn
-        self.items: collections.deque = collections.deque()  # (msg, data, size) to send
-        self.room = threading.Condition()  # guards items, queued and broken
-        self.queued = 0  # bytes of data in items and being sent
-        self.broken = False
-        threading.Thread(target=self._run, name="shadertoy-send", daemon=True).start()
-
-    def send(self, msg: tuple, data: Any = None) -> None:
-        """Queue ``msg``, then ``data`` (bytes-like) as a raw message after it. Raises
-        BrokenPipeError once the parent has gone, as a direct send would."""
-        size = memoryview(data).nbytes if data is not None else 0
-        with self.room:
-            self.room.wait_for(lambda: self.broken or self.queued == 0
-                               or self.queued + size <= RUN_AHEAD_BYTES)
-            if self.broken:
-                raise BrokenPipeError("the parent process has gone")
-            self.queued += size
-            self.items.append((msg, data, size))
-            self.room.notify_all()
-
-    def _run(self) -> None:
-        while True:
-            with self.room:
-                self.room.wait_for(lambda: self.items)
-                msg, data, size = self.items.popleft()
-            try:
-                self.conn.send(msg)
-                if data is not None:
-                    self.conn.send_bytes(data)
-            except (OSError, ValueError):  # the parent has gone: stop the GL thread too
-                with self.room:
-                    self.broken = True
-                    self.room.notify_all()
-                return
-            with self.room:
-                self.queued -= size
-                self.room.notify_all()
+def _compile_late(limit: float | None, what: str = "every pass") -> str:
+    return (f"making the GL context, compiling {what} and loading its inputs did not finish "
+            f"within {limit or 0:g} s ({_COMPILE_OPTION})")
 
 
-def _worker_main(conn: Any) -> None:
-    """Serve render jobs until the pipe closes. Owns the one GL context of the process."""
-    from shadertoy_cli.render.gl import Renderer, SoundRenderer, create_context, gl_info
-
-    ctx = None
-    out = _Outbox(conn)
-    while True:
-        try:
-            job = conn.recv()
-        except (EOFError, OSError):
-            break
-        try:
-            if ctx is None:
-                t0 = time.perf_counter()
-                ctx = create_context()
-                ctx_s = time.perf_counter() - t0
-            else:
-                ctx_s = 0.0
-            if job[0] == "info":
-                out.send(("info", gl_info(ctx)))
-                continue
-            if job[0] == "sound":
-                _, shader, blocks, inputs = job
-                with SoundRenderer(shader, ctx=ctx) as snd:
-                    out.send(("compiled", ctx_s, 0.0))
-                    for b in range(blocks):
-                        data = snd.block(b, inputs).tobytes()
-                        out.send(("block",), data)
-                out.send(("done",))
-                continue
-            req: RenderRequest = job[1]
-            t0 = time.perf_counter()
-            with Renderer(req.shader, req.size, float_output=req.float_output,
-                          zero_init=req.zero_init, ctx=ctx, stand_in=req.stand_in,
-                          cube_size=req.cube_size) as r:
-                r.finish()
-                compile_s = time.perf_counter() - t0
-                out.send(("compiled", ctx_s, compile_s))
-                for inputs, emit in zip(req.frames, req.emit):
-                    t1 = time.perf_counter()
-                    r.draw(inputs)
-                    if not emit:
-                        continue
-                    r.finish()
-                    t2 = time.perf_counter()
-                    if req.draw_only:
-                        out.send(("drawn", t2 - t1))
-                        continue
-                    arr = r.read()  # a fresh array: the outbox may hold it while we draw on
-                    t3 = time.perf_counter()
-                    out.send(("frame", t2 - t1, t3 - t2), memoryview(arr).cast("B"))
-            out.send(("done",))
-        except errors.CompileError as e:
-            out.send(("compile_error", e.diagnostics))
-        except errors.ShadertoyError as e:
-            out.send(("error", type(e).__name__, str(e)))
-        except Exception as e:  # a bug: report with its traceback, keep serving
-            out.send(("error", "ShadertoyError",
-                       f"internal error in the GL worker: {e!r}\n{traceback.format_exc()}"))
-
-
-class _Worker:
-    def __init__(self) -> None:
-        # Forking a process that holds a GL context leaves the child's EGL unusable (it hangs).
-        # Without moderngl imported the parent can hold no context, so fork (fast) is safe;
-        # otherwise start a fresh interpreter.
-        safe_fork = "fork" in mp.get_all_start_methods() and "moderngl" not in sys.modules
-        method = "fork" if safe_fork else "spawn"
-        mpctx = mp.get_context(method)
-        self.conn, child = mpctx.Pipe()
-        self.proc = mpctx.Process(target=_worker_main, args=(child,), daemon=True,
-                                  name="shadertoy-gl")
-        self.proc.start()
-        child.close()
-
-    def alive(self) -> bool:
-        return self.proc.is_alive()
-
-    def kill(self) -> None:
-        try:
-            self.proc.kill()
-            self.proc.join(5)
-        except Exception:
-            pass
-        try:
-            self.conn.close()
-        except Exception:
-            pass
-
-    def wait(self, timeout: float | None, what: str) -> None:
-        if not self.conn.poll(timeout):
-            self.kill()
-            raise errors.RenderTimeout(what)
-
-    def recv(self) -> Any:
-        try:
-            return self.conn.recv()
-        except (EOFError, OSError):
-            self.kill()
-            raise errors.ShadertoyError(
-                "error: the GL worker process died (a driver crash?); run `shadertoy info`"
-            ) from None
-
-
-_shared: _Worker | None = None
-
-
-def _get_worker() -> _Worker:
-    global _shared
-    if _shared is None or not _shared.alive():
-        _shared = _Worker()
-    return _shared
-
-
-def _drop_worker() -> None:
-    global _shared
-    if _shared is not None:
-        _shared.kill()
-        _shared = None
-
-
-atexit.register(_drop_worker)
-
-
-def _raise_from(msg: tuple) -> None:
-    if msg[0] == "compile_error":
-        raise errors.CompileError(msg[1])
-    if msg[0] == "error":
-        cls = getattr(errors, msg[1], errors.ShadertoyError)
-        raise cls(msg[2])
-
-
-def _describe(shader: Shader, inputs: FrameInputs | None, timeout: float) -> str:
-    if inputs is None:
-        return (f"{shader.path}: error: compiling took longer than {timeout:g} s "
-                "(raise --compile-timeout to allow more)")
-    return (f"{shader.path}: error: frame {inputs.frame} (iTime={inputs.time:g}) did not finish "
-            f"within {timeout:g} s; the shader may loop forever or be too slow at this size "
-            "(raise --timeout to allow more)")
+def _frame_late(inputs: FrameInputs, limit: float | None, drawn: int) -> str:
+    within = f"{limit or 0:g} s"
+    if drawn > 1:  # the frames drawn silently before it share its deadline
+        within = f"{(limit or 0) * drawn:g} s ({drawn} frames drawn to reach it, {within} each)"
+    return (f"frame {inputs.frame} (iTime={inputs.time:g}) did not finish within {within}; the "
+            f"shader may loop forever or be too slow at this size ({_FRAME_OPTION})")
 
 
 def iter_frames(
@@ -284,76 +93,63 @@ def iter_frames(
 
     uint8 RGBA as the site's canvas shows it, or float32 RGBA with ``float_output``. Without
     ``emit``, a shader with buffers is simulated from frame 0 so each frame reaches the site's
-    state, and the manifest's scripted input is applied. With ``emit`` the caller has planned the
-    frames: those flagged False are drawn (advancing buffers) but not sent back. Each frame (and
-    the compile) must finish within ``timeout`` seconds, else the worker is killed and
-    :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
+    state (once, however the frames asked are ordered), and the manifest's scripted input is
+    applied. With ``emit`` the caller has planned the frames: those flagged False are drawn
+    (advancing buffers) but not sent back. Making the context and compiling must finish within
+    ``compile_timeout`` seconds and each frame within ``timeout``, else the worker is killed
+    and :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
     """
     w, h = _check_size(size)
-    frames = list(frames)
+    asked = list(frames)
     if emit is None:
-        asked = frames
-        frames, emit = plan_frames(shader, frames)
-        if [f.frame for f in asked] != [f.frame for f, e in zip(frames, emit) if e]:
-            # asked out of order or twice: simulate once, hand back in the order asked
-            got = {}
-            for f, arr in zip([f for f, e in zip(frames, emit) if e],
-                              iter_frames(shader, size, frames, float_output=float_output,
-                                          zero_init=zero_init, timeout=timeout,
-                                          compile_timeout=compile_timeout, stats=stats,
-                                          draw_only=draw_only, emit=emit, stand_in=stand_in,
-                                          cube_size=cube_size)):
-                got[f.frame] = arr.copy()
-            for f in asked:
-                yield got[f.frame]
-            return
-    emit = list(emit)
+        drawn, flags = plan_frames(shader, asked)
+        order = hand_back(asked, drawn, flags)
+    else:
+        drawn, flags = asked, list(emit)
+        order = list(range(sum(flags)))
     checks.precheck(shader)  # the site's rules first, in the same words as `shadertoy lint`
-    req = RenderRequest(shader, (w, h), tuple(frames), tuple(emit), float_output, zero_init,
-                        draw_only, stand_in, cube_size)
-    # a deadline per emitted frame covers the frames drawn silently before it
-    per_emit = []
+    # each frame sent back has the deadline of the frames drawn for it, itself included
+    budgets: list[tuple[FrameInputs, int]] = []
     pending = 0
-    for f, e in zip(frames, emit):
+    for f, e in zip(drawn, flags):
         pending += 1
         if e:
-            per_emit.append((f, pending))
+            budgets.append((f, pending))
             pending = 0
-    worker = _get_worker()
-    worker.conn.send(("render", req))
-    done = False
+    worker = workers.shared()
+    worker.send(FramesRequest(shader, (w, h), tuple(drawn), tuple(flags), float_output,
+                              zero_init, draw_only, stand_in, cube_size))
     try:
-        worker.wait(compile_timeout, _describe(shader, None, compile_timeout or 0))
-        msg = worker.recv()
-        _raise_from(msg)
-        ctx_s, compile_s = msg[1], msg[2]
+        compiled = _expect(worker.receive(_deadline(compile_timeout),
+                                          late=_compile_late(compile_timeout),
+                                          doing="compiling"), Compiled)
         draw_s = read_s = 0.0
         dtype = np.float32 if float_output else np.uint8
-        for inputs, nframes in per_emit:
-            limit = None if timeout is None else timeout * nframes
-            worker.wait(limit, _describe(shader, inputs, timeout or 0))
+        in_order: InOrder[np.ndarray] = InOrder(order)
+        arr: np.ndarray
+        for inputs, n in budgets:
+            msg = worker.receive(_deadline(None if timeout is None else timeout * n),
+                                 late=_frame_late(inputs, timeout, n),
+                                 doing=f"drawing frame {inputs.frame} (iTime={inputs.time:g})")
             if draw_only:
-                msg = worker.recv()
-                _raise_from(msg)
-                draw_s += msg[1]
-                yield np.empty((0,), np.uint8)
-                continue
-            msg = worker.recv()
-            _raise_from(msg)
-            draw_s += msg[1]
-            read_s += msg[2]
-            data = worker.conn.recv_bytes()
-            yield np.frombuffer(data, dtype=dtype).reshape(h, w, 4)
-        worker.wait(timeout, _describe(shader, None, timeout or 0))
-        msg = worker.recv()
-        _raise_from(msg)
-        done = True
+                draw_s += _expect(msg, Drawn).draw_s
+                arr = np.empty((0,), np.uint8)
+            else:
+                frame = _expect(msg, Frame)
+                draw_s += frame.draw_s
+                read_s += frame.readback_s
+                arr = np.frombuffer(frame.data, dtype=dtype).reshape(h, w, 4)
+            yield from in_order.put(arr)
+        limit = None if timeout is None else timeout * max(1, pending)
+        _expect(worker.receive(_deadline(limit),
+                               late=f"the last {pending} frames, drawn to advance the buffers, "
+                                    f"did not finish within {limit or 0:g} s ({_FRAME_OPTION})",
+                               doing="finishing the frames"), Done)
         if stats is not None:
-            stats.append(RenderStats(ctx_s, compile_s, draw_s, read_s))
+            stats.append(RenderStats(compiled.context_s, compiled.compile_s, draw_s, read_s))
     finally:
-        if not done:
-            # the consumer stopped early or something failed: the worker is mid-job, drop it
-            _drop_worker()
+        # stopped early (by the consumer or an error): a worker mid-job is killed
+        workers.release(worker)
 
 
 def render_frame(
@@ -374,33 +170,41 @@ def render_frames(shader: Shader, size: tuple[int, int], frames: Iterable[FrameI
 
 
 def render_sound_blocks(shader: Shader, blocks: int, inputs: FrameInputs = FrameInputs(), *,
-                        timeout: float | None = DEFAULT_TIMEOUT) -> Iterator[np.ndarray]:
-    """The Sound pass's first ``blocks`` 512x512 blocks as (512*512, 4) uint8 arrays."""
+                        timeout: float | None = DEFAULT_TIMEOUT,
+                        compile_timeout: float | None = DEFAULT_COMPILE_TIMEOUT,
+                        ) -> Iterator[np.ndarray]:
+    """The Sound pass's first ``blocks`` 512x512 blocks as (512*512, 4) uint8 arrays.
+    Compiling must finish within ``compile_timeout`` seconds and each block within
+    ``timeout``."""
     checks.precheck(shader)
-    worker = _get_worker()
-    worker.conn.send(("sound", shader, blocks, inputs))
-    done = False
+    worker = workers.shared()
+    worker.send(SoundRequest(shader, blocks, inputs))
     try:
-        for _ in range(blocks + 1):
-            worker.wait(timeout, f"{shader.path}: error: the Sound pass did not finish a block "
-                        f"within {timeout:g} s (raise --timeout to allow more)")
-            msg = worker.recv()
-            _raise_from(msg)
-            if msg[0] == "block":
-                yield np.frombuffer(worker.conn.recv_bytes(), np.uint8).reshape(-1, 4)
-        worker.wait(timeout, f"{shader.path}: error: the Sound pass did not finish")
-        _raise_from(worker.recv())
-        done = True
+        _expect(worker.receive(_deadline(compile_timeout),
+                               late=_compile_late(compile_timeout, "the Sound pass"),
+                               doing="compiling the Sound pass"), Compiled)
+        for b in range(blocks):
+            msg = worker.receive(_deadline(timeout),
+                                 late=f"block {b} of the Sound pass did not finish within "
+                                      f"{timeout or 0:g} s ({_FRAME_OPTION})",
+                                 doing=f"drawing block {b} of the Sound pass")
+            yield np.frombuffer(_expect(msg, Block).data, np.uint8).reshape(-1, 4)
+        _expect(worker.receive(_deadline(timeout),
+                               late=f"the Sound pass did not finish within {timeout or 0:g} s "
+                                    f"({_FRAME_OPTION})",
+                               doing="finishing the Sound pass"), Done)
     finally:
-        if not done:
-            _drop_worker()
+        workers.release(worker)
 
 
 def gl_info(timeout: float = 30.0) -> dict[str, str]:
     """GL vendor, renderer and version of the context the worker makes."""
-    worker = _get_worker()
-    worker.conn.send(("info",))
-    worker.wait(timeout, "error: creating a GL context took too long")
-    msg = worker.recv()
-    _raise_from(msg)
-    return msg[1]
+    worker = workers.shared()
+    worker.send(InfoRequest())
+    try:
+        msg = worker.receive(_deadline(timeout),
+                             late=f"making a GL context did not finish within {timeout:g} s",
+                             doing="making a GL context")
+        return dict(_expect(msg, Info).info)
+    finally:
+        workers.release(worker)

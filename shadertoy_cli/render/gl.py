@@ -66,7 +66,8 @@ def create_context(backend: str | None = None) -> Any:
         ) from None
 
 
-def gl_info(ctx: Any) -> dict[str, str]:
+def context_info(ctx: Any) -> dict[str, str]:
+    """The vendor, renderer and version of ``ctx``."""
     info = ctx.info
     return {k: str(info.get(k, "")) for k in ("GL_VENDOR", "GL_RENDERER", "GL_VERSION")}
 
@@ -214,7 +215,6 @@ class Renderer(GLOwner):
         self.cube_size = cube_size
         self.stand_in = stand_in
         super().__init__(ctx)
-        self.frame_index = 0
         try:
             self._build()
         except BaseException:
@@ -427,7 +427,6 @@ class Renderer(GLOwner):
                 self.fbo.use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
-        self.frame_index = inputs.frame + 1
 
     def _draw_cube(self, pg: _PassGL, inputs: FrameInputs, pctx: PassContext) -> None:
         n = self.cube_size
@@ -469,10 +468,6 @@ class Renderer(GLOwner):
         t = self.targets[name]
         data = t.fbos[t.front].read(components=4, dtype="f4")
         return np.frombuffer(data, np.float32).reshape(self.height, self.width, 4)[::-1].copy()
-
-    def render(self, inputs: FrameInputs) -> np.ndarray:
-        self.draw(inputs)
-        return self.read()
 
     def finish(self) -> None:
         self.ctx.finish()

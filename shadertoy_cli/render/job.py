@@ -121,7 +121,8 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     output.check_target(spec)
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
-        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
+        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
+                                            compile_timeout=job.compile_timeout),
                         samples)
         return [spec.target]
     frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,

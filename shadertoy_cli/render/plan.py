@@ -9,11 +9,13 @@ keyboard texture here too, so a frame stays a pure function of its :class:`Frame
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Sequence
+from typing import Generic, Sequence, TypeVar
 
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.manifest import KeyEvent, Manifest, MouseEvent
 from shadertoy_cli.shader import Shader
+
+T = TypeVar("T")
 
 
 def needs_history(shader: Shader) -> bool:
@@ -48,6 +50,44 @@ def plan_frames(shader: Shader,
     else:
         drawn, emit = list(frames), [True] * len(frames)
     return apply_script(shader.manifest, drawn), emit
+
+
+def hand_back(asked: Sequence[FrameInputs], drawn: Sequence[FrameInputs],
+              emit: Sequence[bool]) -> list[int]:
+    """For each frame asked, the index among the frames sent back (``drawn`` flagged in
+    ``emit``) that shows it. ``[0, 1, 2, ...]`` when they are sent in the order asked; otherwise
+    (asked out of order, or twice, with history) each frame number was drawn once."""
+    sent = [f.frame for f, e in zip(drawn, emit) if e]
+    if [f.frame for f in asked] == sent:
+        return list(range(len(sent)))
+    index = {n: i for i, n in enumerate(sent)}
+    return [index[f.frame] for f in asked]
+
+
+class InOrder(Generic[T]):
+    """Items arrive in the order sent and leave in the order asked (``order``: for each place
+    asked, the index of the item sent that fills it, as :func:`hand_back` gives it). Each item
+    leaves as soon as it and every place before it can be filled, and is kept no longer than its
+    last place needs it."""
+
+    def __init__(self, order: Sequence[int]):
+        self.order = list(order)
+        self.last_use = {src: place for place, src in enumerate(self.order)}
+        self.held: dict[int, T] = {}
+        self.next = 0  # the next place to fill
+        self.received = 0
+
+    def put(self, item: T) -> list[T]:
+        """Take the next item sent; returns the items that can now leave, in order."""
+        if self.received in self.last_use:
+            self.held[self.received] = item
+        self.received += 1
+        out: list[T] = []
+        while self.next < len(self.order) and self.order[self.next] in self.held:
+            src = self.order[self.next]
+            out.append(self.held[src] if self.last_use[src] > self.next else self.held.pop(src))
+            self.next += 1
+        return out
 
 
 # --- scripted interaction ---------------------------------------------------------------------

@@ -1,0 +1,134 @@
+"""The messages between the parent and the GL worker: jobs going in, replies coming back.
+
+Each message is a small frozen dataclass, pickled across the pipe. A frame's pixels and a sound
+block's samples do not travel inside their message: the worker sends them right after it as one
+raw message (``send_bytes``), which costs no pickling, and the parent's
+:meth:`~shadertoy_cli.render.worker.Worker.receive` puts them in ``data``.
+
+A job is answered by ``Compiled``, then one ``Frame`` / ``Drawn`` / ``Block`` per item sent
+back, then ``Done``; or, at any point, by ``Failed``, which carries the exception itself (a
+:class:`ShadertoyError` pickles with its class and place). ``InfoRequest`` is answered by
+``Info``.
+"""
+
+from __future__ import annotations
+
+import pickle
+import traceback
+from dataclasses import dataclass, field
+from typing import Union
+
+from shadertoy_cli.errors import ShadertoyError
+from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.shader import Shader
+
+# --- jobs: parent -> worker -----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FramesRequest:
+    """Draw ``frames`` of ``shader`` at ``size``, sending back those flagged in ``emit``."""
+
+    shader: Shader
+    size: tuple[int, int]
+    frames: tuple[FrameInputs, ...]
+    #: per frame: read it back and send it (False: drawn only to advance buffer state)
+    emit: tuple[bool, ...]
+    float_output: bool = False
+    zero_init: bool = True
+    #: send ``Drawn`` (timings only) instead of ``Frame`` (no readback)
+    draw_only: bool = False
+    stand_in: str | None = None
+    cube_size: int = 1024
+
+
+@dataclass(frozen=True)
+class SoundRequest:
+    """Draw the Sound pass's first ``blocks`` 512x512 blocks."""
+
+    shader: Shader
+    blocks: int
+    inputs: FrameInputs = FrameInputs()
+
+
+@dataclass(frozen=True)
+class InfoRequest:
+    """Report the GL context's vendor, renderer and version."""
+
+
+Request = Union[FramesRequest, SoundRequest, InfoRequest]
+
+# --- replies: worker -> parent --------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Compiled:
+    """Every pass compiled and every input loaded: the job's frames follow."""
+
+    #: seconds making the GL context took, if it was made for this job; else 0
+    context_s: float
+    compile_s: float
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One frame sent back; its pixels follow as a raw message (``data`` once received)."""
+
+    draw_s: float
+    readback_s: float
+    data: bytes = field(default=b"", repr=False)
+
+
+@dataclass(frozen=True)
+class Drawn:
+    """One frame drawn and finished, not read back (``FramesRequest.draw_only``)."""
+
+    draw_s: float
+
+
+@dataclass(frozen=True)
+class Block:
+    """One block of the Sound pass; its 512*512 RGBA8 texels follow as a raw message."""
+
+    data: bytes = field(default=b"", repr=False)
+
+
+@dataclass(frozen=True)
+class Done:
+    """The job is finished; the worker waits for the next."""
+
+
+@dataclass(frozen=True)
+class Info:
+    info: dict[str, str]
+
+
+@dataclass(frozen=True)
+class Failed:
+    """The job stopped with ``error``, raised again in the parent as the same class with the
+    same place. ``usable`` is False after an unexpected exception: the worker's state is then
+    not trusted, and the parent replaces it."""
+
+    error: ShadertoyError
+    usable: bool = True
+
+    @classmethod
+    def of(cls, exc: BaseException) -> "Failed":
+        """``exc`` as it can cross the pipe: a :class:`ShadertoyError` as itself, anything
+        else (a bug) as an internal error with its traceback."""
+        if isinstance(exc, ShadertoyError):
+            try:
+                pickle.dumps(exc)
+                return cls(exc)
+            except Exception:  # a subclass holding something unpicklable: keep its words
+                return cls(ShadertoyError(str(exc)))
+        return cls(ShadertoyError(f"internal error in the GL worker: {exc!r}",
+                                  detail="".join(traceback.format_exception(
+                                      type(exc), exc, exc.__traceback__)).rstrip()),
+                   usable=False)
+
+
+#: replies followed by a raw message of bytes (their ``data``)
+WITH_DATA = (Frame, Block)
+
+Reply = Union[Compiled, Frame, Drawn, Block, Done, Info, Failed]

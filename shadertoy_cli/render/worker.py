@@ -1,0 +1,281 @@
+"""The GL worker: a process of its own that can be killed, and the parent's handle on it.
+
+A GL draw cannot be interrupted from inside, so a shader that loops forever would hang the
+process that issued it. All GL work therefore runs in a child process (:func:`serve`); the
+parent waits for each reply with a deadline (:meth:`Worker.receive`) and kills the child when it
+passes. The child sends its replies from a thread of its own (:class:`Outbox`), so it draws
+ahead of a parent busy encoding (up to :data:`RUN_AHEAD_BYTES` of frames queued).
+
+One worker is kept alive and reused between calls (:func:`shared`; a context costs ~0.2 s to
+make). It serves one job at a time, for one thread at a time.
+"""
+
+from __future__ import annotations
+
+import atexit
+import collections
+import multiprocessing as mp
+import sys
+import threading
+import time
+from dataclasses import replace
+from typing import Any
+
+from shadertoy_cli.errors import RenderTimeout, ShadertoyError
+from shadertoy_cli.render.protocol import (WITH_DATA, Block, Compiled, Done, Drawn, Failed,
+                                           Frame, FramesRequest, Info, InfoRequest, Reply,
+                                           Request, SoundRequest)
+
+#: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
+RUN_AHEAD_BYTES = 32 << 20
+
+
+# --- the worker process -----------------------------------------------------------------------
+
+class Outbox:
+    """The worker's sending side: messages go out in order from a thread of their own.
+
+    A frame is far larger than the pipe's buffer, so sending it blocks until the parent has read
+    it all. Sent from the GL thread, that would stall drawing whenever the parent is busy
+    encoding; from here, the GL thread draws the next frames meanwhile (up to
+    :data:`RUN_AHEAD_BYTES` queued, and always at least one frame)."""
+
+    def __init__(self, conn: Any) -> None:
+        self.conn = conn
+        self.items: collections.deque = collections.deque()  # (msg, data, size) to send
+        self.room = threading.Condition()  # guards items, queued and broken
+        self.queued = 0  # bytes of data in items and being sent
+        self.unsent = 0  # messages in items and being sent
+        self.broken = False
+        threading.Thread(target=self._run, name="shadertoy-send", daemon=True).start()
+
+    def send(self, msg: object, data: Any = None) -> None:
+        """Queue ``msg``, then ``data`` (bytes-like) as a raw message after it. Raises
+        BrokenPipeError once the parent has gone, as a direct send would."""
+        size = memoryview(data).nbytes if data is not None else 0
+        with self.room:
+            self.room.wait_for(lambda: self.broken or self.queued == 0
+                               or self.queued + size <= RUN_AHEAD_BYTES)
+            if self.broken:
+                raise BrokenPipeError("the parent process has gone")
+            self.queued += size
+            self.unsent += 1
+            self.items.append((msg, data, size))
+            self.room.notify_all()
+
+    def flush(self) -> None:
+        """Wait until everything queued has been sent (BrokenPipeError if the parent has gone)."""
+        with self.room:
+            self.room.wait_for(lambda: self.broken or not self.unsent)
+            if self.broken:
+                raise BrokenPipeError("the parent process has gone")
+
+    def _run(self) -> None:
+        while True:
+            with self.room:
+                self.room.wait_for(lambda: self.items)
+                msg, data, size = self.items.popleft()
+            try:
+                self.conn.send(msg)
+                if data is not None:
+                    self.conn.send_bytes(data)
+            except (OSError, ValueError):  # the parent has gone: stop the GL thread too
+                with self.room:
+                    self.broken = True
+                    self.room.notify_all()
+                return
+            with self.room:
+                self.queued -= size
+                self.unsent -= 1
+                self.room.notify_all()
+
+
+def serve(conn: Any) -> None:
+    """The worker process: serve jobs until the pipe closes. Owns the process's GL context."""
+    from shadertoy_cli.render.gl import create_context
+
+    ctx = None
+    context_s = 0.0  # making the context took: told to the next job, once
+    out = Outbox(conn)
+    while True:
+        try:
+            job: Request = conn.recv()
+        except (EOFError, OSError):
+            break
+        try:
+            if ctx is None:
+                t0 = time.perf_counter()
+                ctx = create_context()
+                context_s = time.perf_counter() - t0
+            made, context_s = context_s, 0.0
+            if isinstance(job, InfoRequest):
+                from shadertoy_cli.render.gl import context_info
+
+                out.send(Info(context_info(ctx)))
+            elif isinstance(job, SoundRequest):
+                _sound(job, ctx, out, made)
+            else:
+                _frames(job, ctx, out, made)
+        except BrokenPipeError:  # from the outbox: the parent has gone
+            break
+        except Exception as e:  # noqa: BLE001 - a ShadertoyError as itself, a bug as internal
+            try:
+                out.send(Failed.of(e))
+            except BrokenPipeError:
+                break
+
+
+def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None:
+    from shadertoy_cli.render.gl import Renderer
+
+    t0 = time.perf_counter()
+    with Renderer(job.shader, job.size, float_output=job.float_output, zero_init=job.zero_init,
+                  ctx=ctx, stand_in=job.stand_in, cube_size=job.cube_size) as r:
+        r.finish()
+        out.send(Compiled(context_s, time.perf_counter() - t0))
+        out.flush()  # in the parent's hands before drawing starts: its deadline is its own
+        for inputs, emit in zip(job.frames, job.emit):
+            t1 = time.perf_counter()
+            r.draw(inputs)
+            if not emit:
+                continue
+            r.finish()
+            t2 = time.perf_counter()
+            if job.draw_only:
+                out.send(Drawn(t2 - t1))
+                continue
+            arr = r.read()  # a fresh array: the outbox may hold it while we draw on
+            t3 = time.perf_counter()
+            out.send(Frame(t2 - t1, t3 - t2), memoryview(arr).cast("B"))
+    out.send(Done())
+
+
+def _sound(job: SoundRequest, ctx: Any, out: Outbox, context_s: float) -> None:
+    from shadertoy_cli.render.gl import SoundRenderer
+
+    t0 = time.perf_counter()
+    with SoundRenderer(job.shader, ctx=ctx) as snd:
+        out.send(Compiled(context_s, time.perf_counter() - t0))
+        out.flush()
+        for b in range(job.blocks):
+            out.send(Block(), snd.block(b, job.inputs).tobytes())
+    out.send(Done())
+
+
+# --- the parent's handle ------------------------------------------------------------------------
+
+class Worker:
+    """The parent's side of one worker process: send a job, receive its replies."""
+
+    def __init__(self) -> None:
+        # Forking a process that holds a GL context leaves the child's EGL unusable (it hangs).
+        # Without moderngl imported the parent can hold no context, so fork (fast) is safe;
+        # otherwise start a fresh interpreter.
+        safe_fork = "fork" in mp.get_all_start_methods() and "moderngl" not in sys.modules
+        mpctx: Any = mp.get_context("fork" if safe_fork else "spawn")
+        self.conn, child = mpctx.Pipe()
+        self.proc = mpctx.Process(target=serve, args=(child,), daemon=True,
+                                  name="shadertoy-gl")
+        self.proc.start()
+        child.close()
+        #: a job is in flight: replies are still to come
+        self.busy = False
+        #: False once the worker is not to be trusted with another job
+        self.usable = True
+        #: the shader of the job in flight, named in the messages
+        self.path: str | None = None
+
+    def alive(self) -> bool:
+        return self.usable and self.proc.is_alive()
+
+    def send(self, job: Request) -> None:
+        """Start ``job`` (one at a time: the previous job's replies must all be received)."""
+        assert not self.busy, "the GL worker serves one job at a time"
+        self.path = getattr(getattr(job, "shader", None), "path", None)
+        self.busy = True
+        try:
+            self.conn.send(job)
+        except (OSError, ValueError):  # it died between jobs
+            raise self._died("waiting for a job") from None
+
+    def receive(self, deadline: float | None, *, late: str, doing: str) -> Reply:
+        """The next reply, waiting until ``deadline`` (``time.monotonic()``; None waits for
+        ever). Past it, the worker is killed and :class:`RenderTimeout` raised with ``late``
+        as its message; if the worker dies, an error says how and that it was ``doing`` that;
+        a ``Failed`` reply raises the exception it carries."""
+        wait = None if deadline is None else max(0.0, deadline - time.monotonic())
+        try:
+            ready = self.conn.poll(wait)
+        except (OSError, EOFError):
+            ready = True  # closed: recv says so
+        if not ready:
+            self.kill()
+            raise RenderTimeout(late, path=self.path)
+        try:
+            msg: Reply = self.conn.recv()
+            if isinstance(msg, WITH_DATA):
+                msg = replace(msg, data=self.conn.recv_bytes())
+        except (EOFError, OSError):
+            raise self._died(doing) from None
+        if isinstance(msg, (Done, Info, Failed)):
+            self.busy = False
+        if isinstance(msg, Failed):
+            self.usable = self.usable and msg.usable
+            raise msg.error
+        return msg
+
+    def _died(self, doing: str) -> ShadertoyError:
+        """The worker has gone without a word."""
+        self.kill()
+        return ShadertoyError(f"the GL worker process died while {doing} (a driver crash?); "
+                              "run `shadertoy info`", path=self.path)
+
+    def kill(self) -> None:
+        self.usable = False
+        try:
+            self.proc.kill()
+            self.proc.join(5)
+        except Exception:
+            pass
+        try:
+            self.conn.close()
+        except Exception:
+            pass
+
+
+# --- the shared worker --------------------------------------------------------------------------
+
+_shared: Worker | None = None
+
+
+def shared() -> Worker:
+    """The worker kept for this process, started (or replaced) when needed. While one job is
+    unfinished (a caller holds a half-read :func:`~shadertoy_cli.render.api.iter_frames`), a
+    second gets a worker of its own."""
+    global _shared
+    if _shared is None or not _shared.alive():
+        if _shared is not None:
+            _shared.kill()
+        _shared = Worker()
+    elif _shared.busy:
+        _shared = Worker()  # the busy one stays with its job; release() ends it
+    return _shared
+
+
+def release(worker: Worker) -> None:
+    """A job on ``worker`` has ended: keep it for the next if it finished cleanly and is the
+    shared one; otherwise (stopped mid-job, not trusted after a bug, or replaced meanwhile)
+    kill it."""
+    if worker.busy or not worker.usable or worker is not _shared:
+        worker.kill()
+
+
+def drop_shared() -> None:
+    """Kill the shared worker (the next job starts a fresh one)."""
+    global _shared
+    if _shared is not None:
+        _shared.kill()
+        _shared = None
+
+
+atexit.register(drop_shared)

@@ -1,0 +1,110 @@
+"""The GL worker and its protocol: exceptions carried whole, frames handed back in the order
+asked."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import image
+from shadertoy_cli import errors
+from shadertoy_cli.errors import Diagnostic
+from shadertoy_cli.frame import FrameInputs, single_frame
+from shadertoy_cli.passes import Pass, PassKind
+from shadertoy_cli.render import worker as workers
+from shadertoy_cli.render.api import iter_frames, render_frame
+from shadertoy_cli.render.plan import InOrder, hand_back, plan_frames
+from shadertoy_cli.render.protocol import Failed, FramesRequest
+from shadertoy_cli.shader import Shader, load_shader
+
+COUNTER = {  # Buffer A adds 1 a frame to what it held: the Image shows frame + 1
+    "buffer_a.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                     "{ c = texelFetch(iChannel0, ivec2(f), 0) + vec4(1.0); }\n",
+    "image.glsl": "void mainImage(out vec4 c, in vec2 f) { c = texelFetch(iChannel0, ivec2(f), 0); }\n",
+    "shadertoy.toml": '[buffer_a]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n'
+                      '[image]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n',
+}
+def folder(tmp_path: Path, files: dict[str, str]) -> Path:
+    d = tmp_path / "shader"
+    d.mkdir()
+    for name, text in files.items():
+        (d / name).write_text(text, encoding="utf-8")
+    return d
+
+
+# --- exceptions cross the pipe as themselves ------------------------------------------------
+
+def test_failed_carries_the_exception_with_its_class_and_place():
+    diag = Diagnostic("a.glsl", 4, 30, "error", "`x' undeclared", None, "  c = x;")
+    sent = [Failed.of(errors.InputError("cannot read: no such file", path="t.png", line=3,
+                                        column=5)),
+            Failed.of(errors.CompileError([diag])),
+            Failed.of(errors.GLUnavailable("no EGL"))]
+    a, b = mp.Pipe()
+    for msg in sent:
+        a.send(msg)
+    for before in sent:
+        after = b.recv().error
+        assert type(after) is type(before.error)
+        assert (after.path, after.line, after.column) == (before.error.path, before.error.line,
+                                                           before.error.column)
+        assert str(after) == str(before.error)
+    assert str(sent[0].error) == "t.png:3:5: error: cannot read: no such file"
+
+
+def test_a_failure_in_the_worker_arrives_as_its_own_class_with_its_place():
+    render_frame(image("c = vec4(1.0);"), (2, 2))
+    pid = workers.shared().proc.pid
+    code = "void mainImage(out vec4 c, in vec2 f)\n{\n    c = vec4(1.0) + nothing;\n}\n"
+    with pytest.raises(errors.CompileError) as e:
+        render_frame(Shader.from_code(code, "user.glsl"), (2, 2))
+    assert (e.value.path, e.value.line, e.value.column) == ("user.glsl", 3, 21)
+    assert e.value.diagnostics[0].source_line == "    c = vec4(1.0) + nothing;"
+    # the worker said what failed and waits for the next job: it is kept, context and all
+    assert workers.shared().proc.pid == pid
+    assert render_frame(image("c = vec4(1.0);"), (2, 2))[0, 0, 0] == 255
+
+
+def test_an_unexpected_exception_in_the_worker_is_an_internal_error_with_its_traceback():
+    w = workers.shared()
+    w.send(FramesRequest(None, (2, 2), (FrameInputs(),), (True,)))  # type: ignore[arg-type]
+    with pytest.raises(errors.ShadertoyError) as e:
+        w.receive(time.monotonic() + 60, late="", doing="compiling")
+    assert type(e.value) is errors.ShadertoyError
+    assert e.value.message.startswith("internal error in the GL worker: AttributeError")
+    assert "Traceback (most recent call last)" in e.value.detail
+    workers.release(w)  # a worker that hit a bug is not trusted with the next job
+    assert not w.proc.is_alive()
+    assert render_frame(image("c = vec4(1.0);"), (2, 2))[0, 0, 0] == 255
+
+
+# --- frames in the order asked ----------------------------------------------------------------
+
+def test_hand_back_leaves_each_frame_as_soon_as_it_can_and_keeps_it_no_longer():
+    code = "void mainImage(out vec4 c, in vec2 f) { c = vec4(0.0); }\n"
+    with_buffer = Shader({"Image": Pass("Image", PassKind.IMAGE, code),
+                          "Buffer A": Pass("Buffer A", PassKind.BUFFER, code)})
+    asked = [single_frame(frame=n) for n in (5, 2, 5, 0)]
+    drawn, emit = plan_frames(with_buffer, asked)
+    assert [f.frame for f, e in zip(drawn, emit) if e] == [0, 2, 5]  # each drawn once
+    order = hand_back(asked, drawn, emit)
+    assert order == [2, 1, 2, 0]
+    q: InOrder[str] = InOrder(order)
+    assert q.put("f0") == []  # frame 0 is asked last
+    assert q.put("f2") == []  # frame 2 waits for frame 5, asked first
+    assert q.put("f5") == ["f5", "f2", "f5", "f0"]
+    assert q.held == {}
+    # without history, the frames are drawn as asked and handed back as they come
+    plain = image("c = vec4(0.0);")
+    drawn, emit = plan_frames(plain, asked)
+    assert hand_back(asked, drawn, emit) == [0, 1, 2, 3]
+
+
+def test_frames_asked_out_of_order_or_twice_come_back_in_the_order_asked(tmp_path):
+    shader = load_shader(folder(tmp_path, COUNTER))
+    asked = [single_frame(frame=n) for n in (5, 2, 5, 0)]
+    got = [a[0, 0, 0] for a in iter_frames(shader, (4, 2), asked, float_output=True)]
+    assert got == [6.0, 3.0, 6.0, 1.0]
