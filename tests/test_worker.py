@@ -1,5 +1,5 @@
 """The GL worker and its protocol: exceptions carried whole, frames handed back in the order
-asked."""
+asked, the compile limit apart from the frames'."""
 
 from __future__ import annotations
 
@@ -27,6 +27,12 @@ COUNTER = {  # Buffer A adds 1 a frame to what it held: the Image shows frame + 
     "shadertoy.toml": '[buffer_a]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n'
                       '[image]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n',
 }
+#: a loop too long to finish in any test: only a timeout or a kill ends it. llvmpipe stops a
+#: shader's loops after 65535 iterations in all, so each iteration does 64 steps (in macros).
+ENDLESS = ("\n#define S x = fract(sin(x * 1.37) + cos(x));\n#define S8 S S S S S S S S\n"
+           "for (int i = 0; i < 65535; i++) { S8 S8 S8 S8 S8 S8 S8 S8 }\n")
+
+
 def folder(tmp_path: Path, files: dict[str, str]) -> Path:
     d = tmp_path / "shader"
     d.mkdir()
@@ -108,3 +114,47 @@ def test_frames_asked_out_of_order_or_twice_come_back_in_the_order_asked(tmp_pat
     asked = [single_frame(frame=n) for n in (5, 2, 5, 0)]
     got = [a[0, 0, 0] for a in iter_frames(shader, (4, 2), asked, float_output=True)]
     assert got == [6.0, 3.0, 6.0, 1.0]
+
+
+# --- the compile limit and the frame limit ----------------------------------------------------
+
+def big_shader(lines: int, path: str = "big.glsl") -> Shader:
+    """Slow to compile (llvmpipe makes its machine code at the first draw), instant to draw:
+    the long branch never runs."""
+    body = "\n".join(f"    x = sin(x * {1 + i / 1000:.4f} + cos(x.yzwx * {0.5 + i / 500:.4f}));"
+                     for i in range(lines))
+    return Shader.from_code("void mainImage(out vec4 c, in vec2 f) {\n  vec4 x = vec4(f, f);\n"
+                            "  c = vec4(0.25);\n  if (iTime < 0.0) {\n" + body +
+                            "\n    c = x;\n  }\n}\n", path)
+
+
+@pytest.fixture
+def cold_worker(monkeypatch):
+    """A fresh worker without Mesa's shader cache, so every compile is a cold one."""
+    monkeypatch.setenv("MESA_SHADER_CACHE_DISABLE", "true")
+    workers.drop_shared()
+    yield
+    workers.drop_shared()
+
+
+def test_compiling_has_a_limit_of_its_own_apart_from_each_frames(cold_worker):
+    stats: list = []
+    # the frame limit does not apply to compiling, which here takes longer than it
+    a = render_frame(big_shader(80), (4, 4), timeout=0.25, compile_timeout=600, stats=stats)
+    assert a[0, 0, 0] == 64
+    assert stats[0].compile_s > 0.25  # what makes this test mean something
+    # the compile limit does, and says so
+    with pytest.raises(errors.RenderTimeout) as e:
+        render_frame(big_shader(81), (4, 4), timeout=600, compile_timeout=0.05)
+    assert str(e.value) == (
+        "big.glsl: error: making the GL context, compiling every pass and loading its inputs "
+        "did not finish within 0.05 s (raise --compile-timeout to allow more)")
+
+
+def test_a_frame_over_its_limit_names_the_frame_and_the_option():
+    slow = image(f"float x = f.x; {ENDLESS} c = vec4(x);")
+    with pytest.raises(errors.RenderTimeout) as e:
+        render_frame(slow, (64, 64), single_frame(frame=3), timeout=0.3, compile_timeout=600)
+    assert str(e.value) == (
+        "test.glsl: error: frame 3 (iTime=0.05) did not finish within 0.3 s; the shader may "
+        "loop forever or be too slow at this size (raise --timeout to allow more)")

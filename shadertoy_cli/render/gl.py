@@ -12,10 +12,11 @@ frame gives this frame's data, and itself or a later one gives the previous fram
 
 from __future__ import annotations
 
+import ctypes
 import os
 import re
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -64,6 +65,19 @@ def create_context(backend: str | None = None) -> Any:
             f"error: cannot create an OpenGL context with the {backend!r} backend ({e}); "
             f"install Mesa's EGL and llvmpipe: apt-get install {GL_PACKAGES}"
         ) from None
+
+
+def gil_free_finish(ctx: Any) -> Callable[[], None]:
+    """``glFinish`` for ``ctx`` called through ctypes, which lets go of the GIL while the GL
+    work finishes (moderngl's ``ctx.finish()`` holds it: the worker's sending thread would
+    stand still for as long as a frame takes). ``ctx.finish`` where the address is not found."""
+    try:
+        address = ctx.mglo._context.load("glFinish")
+        if address:
+            return ctypes.CFUNCTYPE(None)(address)
+    except Exception:  # another moderngl or backend: the GIL is held, nothing else changes
+        pass
+    return ctx.finish
 
 
 def context_info(ctx: Any) -> dict[str, str]:
@@ -146,6 +160,7 @@ class GLOwner:
         self._objects: list[Any] = []
         self._own_ctx = ctx is None
         self.ctx = ctx or create_context()
+        self._finish = gil_free_finish(self.ctx)
 
     def _keep(self, obj: Any) -> Any:
         self._objects.append(obj)
@@ -157,6 +172,10 @@ class GLOwner:
         import moderngl
 
         return moderngl
+
+    def finish(self) -> None:
+        """Wait for the GL work issued so far, letting other threads run meanwhile."""
+        self._finish()
 
     def close(self) -> None:
         for obj in reversed(self._objects):
@@ -199,6 +218,8 @@ class _PassGL:
     assembled: Assembled
     program: Any
     vao: Any
+    #: the program over a zero-area triangle: draws nothing (see Renderer._prime)
+    prime_vao: Any
     bindings: list[tuple[int, ChannelInput]] = field(default_factory=list)
 
 
@@ -228,6 +249,7 @@ class Renderer(GLOwner):
     def _build(self) -> None:
         quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
         self.vbo = self._keep(self.ctx.buffer(quad.tobytes()))
+        self.nothing = self._keep(self.ctx.buffer(np.zeros(6, "f4").tobytes()))
         self._samplers: dict[tuple, Any] = {}
         self._textures: dict[str, tuple[Any, tuple[float, float, float]]] = {}
         self.targets: dict[str, _Target] = {}
@@ -246,7 +268,8 @@ class Renderer(GLOwner):
                 errors += e.diagnostics
                 continue
             vao = self._keep(self.ctx.vertex_array(prog, [(self.vbo, "2f", "pos")]))
-            self.passes.append(_PassGL(p, assembled, prog, vao))
+            prime = self._keep(self.ctx.vertex_array(prog, [(self.nothing, "2f", "pos")]))
+            self.passes.append(_PassGL(p, assembled, prog, vao, prime))
         if errors:
             raise CompileError(errors)
         # targets: buffers RGBA32F double-buffered, Cube A RGBA16F double-buffered, Image 8-bit
@@ -284,6 +307,25 @@ class Renderer(GLOwner):
                 pg.bindings.append((i, ch))
         self.keyboard = self._keep(self.ctx.texture((256, 3), 1, dtype="f1"))
         self.keyboard.filter = (self._gl.NEAREST, self._gl.NEAREST)
+        self._prime()
+
+    def _prime(self) -> None:
+        """Draw each pass once over a zero-area triangle, with the textures, samplers and target
+        its frames draw with: no fragment runs and nothing changes, but a driver that makes a
+        program's machine code at its first draw (llvmpipe does: seconds, for a big shader)
+        makes it now, as part of compiling, rather than in frame 0."""
+        inputs = FrameInputs()
+        for pg in self.passes:
+            self._bind_channels(pg, inputs)
+            if pg.pass_.kind is PassKind.CUBEMAP:
+                self._face_fbo.use()
+            elif pg.pass_.kind is PassKind.BUFFER:
+                target = self.targets[pg.pass_.name]
+                target.fbos[1 - target.front].use()
+            else:
+                self.fbo.use()
+            pg.prime_vao.render(self._gl.TRIANGLES)
+            self.finish()
 
     def _double(self, size: tuple[int, int], dtype: str) -> _Target:
         texs, fbos = [], []
@@ -402,7 +444,9 @@ class Renderer(GLOwner):
             _write_uniform(prog[name], name, value)
 
     def draw(self, inputs: FrameInputs) -> None:
-        """Draw one frame: every pass in the site's order (no readback)."""
+        """Draw one frame: every pass in the site's order (no readback), each finished before
+        the next: a GL call that waits on an earlier pass (llvmpipe's draws that sample its
+        target do) would wait holding the GIL; :meth:`finish` waits without it."""
         gl = self._gl
         if inputs.frame == 0:
             self._clear_buffers()
@@ -420,6 +464,7 @@ class Renderer(GLOwner):
                 target.fbos[back].use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
+                self.finish()
                 target.front = back
                 if target.mipmaps:
                     target.texture.build_mipmaps()
@@ -427,6 +472,7 @@ class Renderer(GLOwner):
                 self.fbo.use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
+                self.finish()
 
     def _draw_cube(self, pg: _PassGL, inputs: FrameInputs, pctx: PassContext) -> None:
         n = self.cube_size
@@ -445,6 +491,7 @@ class Renderer(GLOwner):
             self._face_fbo.use()
             self.ctx.viewport = (0, 0, n, n)
             pg.vao.render(self._gl.TRIANGLE_STRIP)
+            self.finish()
             self._face_fbo.read_into(self._face_buf, components=4, dtype="f2")
             target.textures[back].write(face, self._face_buf)
         target.front = back
@@ -469,9 +516,6 @@ class Renderer(GLOwner):
         data = t.fbos[t.front].read(components=4, dtype="f4")
         return np.frombuffer(data, np.float32).reshape(self.height, self.width, 4)[::-1].copy()
 
-    def finish(self) -> None:
-        self.ctx.finish()
-
 
 class SoundRenderer(GLOwner):
     """The Sound pass: ``mainSound`` drawn into 512x512 RGBA8 blocks exactly as the site does,
@@ -493,6 +537,12 @@ class SoundRenderer(GLOwner):
             self.vao = self._keep(self.ctx.vertex_array(self.program, [(self.vbo, "2f", "pos")]))
             self.tex = self._keep(self.ctx.texture((SOUND_BLOCK, SOUND_BLOCK), 4, dtype="f1"))
             self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.tex]))
+            # the machine code made now, not in block 0 (as Renderer._prime)
+            nothing = self._keep(self.ctx.buffer(np.zeros(6, "f4").tobytes()))
+            self.fbo.use()
+            self._keep(self.ctx.vertex_array(self.program, [(nothing, "2f", "pos")])).render(
+                self._gl.TRIANGLES)
+            self.finish()
         except BaseException:
             self.close()
             raise
@@ -507,5 +557,6 @@ class SoundRenderer(GLOwner):
         self.fbo.use()
         self.ctx.viewport = (0, 0, SOUND_BLOCK, SOUND_BLOCK)
         self.vao.render(self._gl.TRIANGLE_STRIP)
+        self.finish()
         data = self.fbo.read(components=4, dtype="f1")
         return np.frombuffer(data, np.uint8).reshape(SOUND_BLOCK * SOUND_BLOCK, 4)
