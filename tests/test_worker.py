@@ -15,7 +15,7 @@ from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.frame import FrameInputs, single_frame
 from shadertoy_cli.passes import Pass, PassKind
 from shadertoy_cli.render import worker as workers
-from shadertoy_cli.render.api import iter_frames, render_frame
+from shadertoy_cli.render.api import iter_frames, render_frame, warm_up
 from shadertoy_cli.render.plan import InOrder, hand_back, plan_frames
 from shadertoy_cli.render.protocol import Failed, FramesRequest
 from shadertoy_cli.shader import Shader, load_shader
@@ -158,3 +158,15 @@ def test_a_frame_over_its_limit_names_the_frame_and_the_option():
     assert str(e.value) == (
         "test.glsl: error: frame 3 (iTime=0.05) did not finish within 0.3 s; the shader may "
         "loop forever or be too slow at this size (raise --timeout to allow more)")
+
+
+def test_warm_up_makes_the_context_that_the_next_job_uses():
+    workers.drop_shared()
+    warm_up()
+    pid = workers.shared().proc.pid
+    stats: list = []
+    assert render_frame(image("c = vec4(1.0);"), (2, 2), stats=stats)[0, 0, 0] == 255
+    assert workers.shared().proc.pid == pid  # the same worker, its context made once
+    again: list = []
+    render_frame(image("c = vec4(0.5);"), (2, 2), stats=again)
+    assert again[0].context_s == 0.0

@@ -56,11 +56,13 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
            no_zero_init: bool) -> None:
     """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
     from shadertoy_cli.render import job as jobs
+    from shadertoy_cli.render.api import warm_up
 
     if time_ is not None and frame is not None:
         raise click.UsageError("give --time or --frame, not both")
     if duration is not None and nframes is not None:
         raise click.UsageError("give --duration or --frames, not both")
+    warm_up()  # every output draws with GL: make the context while the shader loads
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,

@@ -8,7 +8,7 @@ raw message (``send_bytes``), which costs no pickling, and the parent's
 A job is answered by ``Compiled``, then one ``Frame`` / ``Drawn`` / ``Block`` per item sent
 back, then ``Done``; or, at any point, by ``Failed``, which carries the exception itself (a
 :class:`ShadertoyError` pickles with its class and place). ``InfoRequest`` is answered by
-``Info``.
+``Info``; ``WarmUp`` by nothing.
 """
 
 from __future__ import annotations
@@ -56,7 +56,13 @@ class InfoRequest:
     """Report the GL context's vendor, renderer and version."""
 
 
-Request = Union[FramesRequest, SoundRequest, InfoRequest]
+@dataclass(frozen=True)
+class WarmUp:
+    """Make the GL context now, so a later job finds it made. Nothing is sent back: if making
+    it fails, the next job tries again and reports why."""
+
+
+Request = Union[FramesRequest, SoundRequest, InfoRequest, WarmUp]
 
 # --- replies: worker -> parent --------------------------------------------------------------
 
@@ -65,7 +71,8 @@ Request = Union[FramesRequest, SoundRequest, InfoRequest]
 class Compiled:
     """Every pass compiled and every input loaded: the job's frames follow."""
 
-    #: seconds making the GL context took, if it was made for this job; else 0
+    #: seconds making the GL context took, if it was made for this job or by a warm-up since
+    #: the previous job; else 0
     context_s: float
     compile_s: float
 

@@ -24,7 +24,7 @@ from typing import Any
 from shadertoy_cli.errors import RenderTimeout, ShadertoyError
 from shadertoy_cli.render.protocol import (WITH_DATA, Block, Compiled, Done, Drawn, Failed,
                                            Frame, FramesRequest, Info, InfoRequest, Reply,
-                                           Request, SoundRequest)
+                                           Request, SoundRequest, WarmUp)
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
 RUN_AHEAD_BYTES = 32 << 20
@@ -105,8 +105,15 @@ def serve(conn: Any) -> None:
         try:
             if ctx is None:
                 t0 = time.perf_counter()
-                ctx = create_context()
+                try:
+                    ctx = create_context()
+                except ShadertoyError:
+                    if isinstance(job, WarmUp):  # the next job tries again and says why
+                        continue
+                    raise
                 context_s = time.perf_counter() - t0
+            if isinstance(job, WarmUp):
+                continue
             made, context_s = context_s, 0.0
             if isinstance(job, InfoRequest):
                 from shadertoy_cli.render.gl import context_info
@@ -192,7 +199,7 @@ class Worker:
         """Start ``job`` (one at a time: the previous job's replies must all be received)."""
         assert not self.busy, "the GL worker serves one job at a time"
         self.path = getattr(getattr(job, "shader", None), "path", None)
-        self.busy = True
+        self.busy = not isinstance(job, WarmUp)
         try:
             self.conn.send(job)
         except (OSError, ValueError):  # it died between jobs
