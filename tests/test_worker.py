@@ -1,9 +1,14 @@
 """The GL worker and its protocol: exceptions carried whole, frames handed back in the order
-asked, the compile limit apart from the frames'."""
+asked, the compile limit apart from the frames', and a worker that dies with its parent."""
 
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
+import signal
+import subprocess
+import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -12,7 +17,7 @@ import pytest
 from conftest import image
 from shadertoy_cli import errors
 from shadertoy_cli.errors import Diagnostic
-from shadertoy_cli.frame import FrameInputs, single_frame
+from shadertoy_cli.frame import FrameInputs, single_frame, timeline
 from shadertoy_cli.passes import Pass, PassKind
 from shadertoy_cli.render import worker as workers
 from shadertoy_cli.render.api import iter_frames, render_frame, warm_up
@@ -170,3 +175,140 @@ def test_warm_up_makes_the_context_that_the_next_job_uses():
     again: list = []
     render_frame(image("c = vec4(0.5);"), (2, 2), stats=again)
     assert again[0].context_s == 0.0
+
+
+# --- a worker that dies -------------------------------------------------------------------------
+
+@pytest.mark.parametrize("sig, says", [
+    (signal.SIGKILL, "was killed by SIGKILL while drawing frame 1 (iTime=0.0166667), possibly "
+                     "out of memory (the kernel's OOM killer sends SIGKILL); try a smaller "
+                     "--size, or free some memory"),
+    (signal.SIGSEGV, "crashed (SIGSEGV) while drawing frame 1 (iTime=0.0166667): the GL driver "
+                     "failed on this shader; check it with `shadertoy lint`, and report it with "
+                     "the output of `shadertoy info`"),
+], ids=["SIGKILL", "SIGSEGV"])
+def test_a_worker_that_dies_is_reported_with_the_shader_the_signal_and_a_next_step(sig, says):
+    # frame 0 is quick; frame 1 runs until the worker is killed
+    shader = image(f"float x = f.x; if (iFrame > 0) {{ {ENDLESS} }} c = vec4(x);", "dies.glsl")
+    frames = iter_frames(shader, (64, 64), timeline(count=2, fps=60), timeout=600)
+    next(frames)
+    os.kill(workers._shared.proc.pid, sig)
+    with pytest.raises(errors.ShadertoyError) as e:
+        next(frames)
+    assert str(e.value) == f"dies.glsl: error: the GL worker process {says}"
+    assert render_frame(image("c = vec4(1.0);"), (2, 2))[0, 0, 0] == 255  # a new worker
+
+
+def test_ctrl_c_and_hang_up_are_left_to_the_parent():
+    """A terminal sends them to the whole process group: the parent unwinds and stops the
+    worker, which neither dies first (an error of its own) nor prints a traceback."""
+    render_frame(image("c = vec4(1.0);"), (2, 2))
+    pid = workers.shared().proc.pid
+    for sig in (signal.SIGINT, signal.SIGHUP):
+        os.kill(pid, sig)
+    assert render_frame(image("c = vec4(0.5);"), (2, 2))[0, 0, 0] == 128
+    assert workers.shared().proc.pid == pid
+
+
+# --- the worker dies with its parent; signals clean up as Ctrl-C does ---------------------------
+
+def children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid``."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of ``pid``, all its threads together."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def gone(pid: int) -> bool:
+    """No such process, or only a zombie waiting for its (new) parent to reap it."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return True
+
+
+def until(condition, seconds: float = 60.0) -> bool:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+@pytest.fixture
+def start_render(tmp_path):
+    """Starts ``shadertoy render ARGS`` in a process of its own and returns it and its GL
+    worker's pid once the worker is drawing; kills what is left at the end."""
+    started: list[tuple[subprocess.Popen, list[int]]] = []
+
+    def start(*args: str) -> tuple[subprocess.Popen, int]:
+        proc = subprocess.Popen([sys.executable, "-m", "shadertoy_cli", "render", *args],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path,
+                                start_new_session=True)  # a process group, as in a terminal
+        started.append((proc, []))
+        assert until(lambda: children(proc.pid)), "no GL worker started"
+        [worker] = children(proc.pid)
+        started[-1][1].append(worker)
+        assert until(lambda: gone(worker) or cpu_seconds(worker) > 1.0), "no drawing"
+        return proc, worker
+
+    yield start
+    for proc, workers_seen in started:
+        if proc.poll() is None:
+            proc.kill()
+        for pid in workers_seen:  # one that outlived its parent would hold the pipes open
+            if not gone(pid):
+                os.kill(pid, signal.SIGKILL)
+        proc.communicate()
+
+
+def test_the_worker_dies_with_its_parent(tmp_path, start_render):
+    shader = tmp_path / "slow.glsl"
+    shader.write_text(f"void mainImage(out vec4 c, in vec2 f) {{ float x = f.x; {ENDLESS} "
+                      "c = vec4(x); }\n", encoding="utf-8")
+    proc, worker = start_render(str(shader), "-o", "x.png", "--size", "256x256")
+    proc.kill()  # SIGKILL: no cleanup of ours runs
+    proc.wait()
+    assert until(lambda: gone(worker), 2.0), "the GL worker outlived its parent"
+
+
+@pytest.mark.parametrize("sig, group, says", [
+    (signal.SIGTERM, False, "terminated by SIGTERM"),  # `kill PID`
+    (signal.SIGHUP, True, "terminated by SIGHUP"),  # the terminal closed: its whole group
+    (signal.SIGINT, True, "interrupted"),  # Ctrl-C: the whole group
+], ids=["SIGTERM", "SIGHUP", "SIGINT"])
+def test_sigterm_and_sighup_clean_up_as_ctrl_c_does(tmp_path, start_render, sig, group, says):
+    d = folder(tmp_path, {
+        "image.glsl": "void mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n",
+        "sound.glsl": textwrap.dedent(f"""\
+            vec2 mainSound(int samp, float time) {{
+                float x = time; {ENDLESS}
+                return vec2(x * 0.1);
+            }}
+        """)})
+    proc, worker = start_render(str(d), "-o", "x.wav", "--duration", "600",
+                                "--timeout", "600")
+    assert [p.name for p in tmp_path.glob(".x.wav.*")]  # the WAV is being written beside
+    if group:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + sig
+    assert err.decode().strip() == says  # one line: no traceback, from the worker either
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["shader"]  # no temporary file left
+    assert until(lambda: gone(worker), 2.0)

@@ -28,4 +28,7 @@ for _command in (render, lint_command, golden_group, import_cmd, export_cmd, cha
 
 
 def main() -> None:
-    cli(prog_name="shadertoy")
+    from shadertoy_cli.cli.signals import exit_on_signals
+
+    with exit_on_signals():
+        cli(prog_name="shadertoy")

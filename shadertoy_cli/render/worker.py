@@ -6,6 +6,9 @@ parent waits for each reply with a deadline (:meth:`Worker.receive`) and kills t
 passes. The child sends its replies from a thread of its own (:class:`Outbox`), so it draws
 ahead of a parent busy encoding (up to :data:`RUN_AHEAD_BYTES` of frames queued).
 
+The child dies with its parent: it asks the kernel for SIGKILL when the parent goes
+(``PR_SET_PDEATHSIG`` on Linux), and it stops when the pipe closes.
+
 One worker is kept alive and reused between calls (:func:`shared`; a context costs ~0.2 s to
 make). It serves one job at a time, for one thread at a time.
 """
@@ -14,7 +17,11 @@ from __future__ import annotations
 
 import atexit
 import collections
+import ctypes
+import faulthandler
 import multiprocessing as mp
+import os
+import signal
 import sys
 import threading
 import time
@@ -28,6 +35,8 @@ from shadertoy_cli.render.protocol import (WITH_DATA, Block, Compiled, Done, Dra
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
 RUN_AHEAD_BYTES = 32 << 20
+
+PR_SET_PDEATHSIG = 1
 
 
 # --- the worker process -----------------------------------------------------------------------
@@ -90,8 +99,29 @@ class Outbox:
                 self.room.notify_all()
 
 
-def serve(conn: Any) -> None:
+def _die_with_parent(parent: int) -> None:
+    """Have the kernel SIGKILL this process when its parent dies (Linux; the parent here is
+    the thread that started it), and leave now if the parent has already gone."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # no prctl: the pipe-closed check still stops us
+            pass
+    if os.getppid() != parent:  # it died before the signal was asked for
+        os._exit(0)
+
+
+def serve(conn: Any, parent: int) -> None:
     """The worker process: serve jobs until the pipe closes. Owns the process's GL context."""
+    _die_with_parent(parent)
+    # A terminal sends Ctrl-C and hang-up to the whole process group: the parent handles
+    # them and stops us. SIGTERM, sent to a process, ends this one as it ends any (a forked
+    # child would otherwise run the parent's Python handler).
+    for sig in (signal.SIGINT, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    faulthandler.disable()  # a crash is reported by the parent, in one line
     from shadertoy_cli.render.gl import create_context
 
     ctx = None
@@ -181,7 +211,7 @@ class Worker:
         safe_fork = "fork" in mp.get_all_start_methods() and "moderngl" not in sys.modules
         mpctx: Any = mp.get_context("fork" if safe_fork else "spawn")
         self.conn, child = mpctx.Pipe()
-        self.proc = mpctx.Process(target=serve, args=(child,), daemon=True,
+        self.proc = mpctx.Process(target=serve, args=(child, os.getpid()), daemon=True,
                                   name="shadertoy-gl")
         self.proc.start()
         child.close()
@@ -232,10 +262,12 @@ class Worker:
         return msg
 
     def _died(self, doing: str) -> ShadertoyError:
-        """The worker has gone without a word."""
+        """The worker has gone without a word: say how, and what to try."""
+        self.proc.join(2)
+        code = self.proc.exitcode
         self.kill()
-        return ShadertoyError(f"the GL worker process died while {doing} (a driver crash?); "
-                              "run `shadertoy info`", path=self.path)
+        return ShadertoyError(f"the GL worker process {describe_death(code, doing)}",
+                              path=self.path)
 
     def kill(self) -> None:
         self.usable = False
@@ -248,6 +280,32 @@ class Worker:
             self.conn.close()
         except Exception:
             pass
+
+
+_CRASHES = {signal.SIGSEGV, signal.SIGBUS, signal.SIGILL, signal.SIGFPE, signal.SIGABRT}
+
+
+def describe_death(exitcode: int | None, doing: str) -> str:
+    """What is known of how a worker ended that we did not kill (``Process.exitcode``: a
+    negative number is the signal), while ``doing`` what, and the next step to take; follows
+    "the GL worker process "."""
+    if exitcode is None:
+        return f"stopped answering while {doing} (its pipe closed); run `shadertoy info`"
+    if exitcode >= 0:
+        return (f"exited with status {exitcode} while {doing}; run `shadertoy info` to check "
+                "the GL setup")
+    sig = -exitcode
+    try:
+        name = signal.Signals(sig).name
+    except ValueError:
+        name = f"signal {sig}"
+    if sig == signal.SIGKILL:
+        return (f"was killed by {name} while {doing}, possibly out of memory (the kernel's OOM "
+                "killer sends SIGKILL); try a smaller --size, or free some memory")
+    if sig in _CRASHES:
+        return (f"crashed ({name}) while {doing}: the GL driver failed on this shader; check "
+                "it with `shadertoy lint`, and report it with the output of `shadertoy info`")
+    return f"was stopped by {name} from outside while {doing}"
 
 
 # --- the shared worker --------------------------------------------------------------------------
