@@ -21,7 +21,7 @@ from shadertoy_cli.frame import FrameInputs, single_frame, timeline
 from shadertoy_cli.passes import Pass, PassKind
 from shadertoy_cli.render import worker as workers
 from shadertoy_cli.render.api import iter_frames, render_frame, warm_up
-from shadertoy_cli.render.plan import InOrder, hand_back, plan_frames
+from shadertoy_cli.render.plan import InOrder, frames_per_reply, hand_back, plan_frames
 from shadertoy_cli.render.protocol import Failed, FramesRequest
 from shadertoy_cli.shader import Shader, load_shader
 
@@ -101,6 +101,9 @@ def test_hand_back_leaves_each_frame_as_soon_as_it_can_and_keeps_it_no_longer():
     asked = [single_frame(frame=n) for n in (5, 2, 5, 0)]
     drawn, emit = plan_frames(with_buffer, asked)
     assert [f.frame for f, e in zip(drawn, emit) if e] == [0, 2, 5]  # each drawn once
+    # each frame's deadline covers the frames drawn unseen before it
+    assert frames_per_reply(emit) == ([1, 2, 3], 0)
+    assert frames_per_reply([True, False, False]) == ([1], 2)
     order = hand_back(asked, drawn, emit)
     assert order == [2, 1, 2, 0]
     q: InOrder[str] = InOrder(order)

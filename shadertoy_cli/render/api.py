@@ -18,7 +18,7 @@ from shadertoy_cli import errors
 from shadertoy_cli.checks import rules as checks
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.render import worker as workers
-from shadertoy_cli.render.plan import InOrder, hand_back, plan_frames
+from shadertoy_cli.render.plan import InOrder, frames_per_reply, hand_back, plan_frames
 from shadertoy_cli.render.protocol import (Block, Compiled, Done, Drawn, Frame, FramesRequest,
                                            Info, InfoRequest, Reply, SoundRequest, WarmUp)
 from shadertoy_cli.shader import Shader
@@ -49,8 +49,9 @@ def _check_size(size: tuple[int, int]) -> tuple[int, int]:
     return w, h
 
 
-def _deadline(limit: float | None) -> float | None:
-    return None if limit is None else time.monotonic() + limit
+def _deadline(limit: float | None, frames: int = 1) -> float | None:
+    """When ``frames`` frames of ``limit`` seconds each, from now, are over (None: never)."""
+    return None if limit is None else time.monotonic() + limit * max(1, frames)
 
 
 def _expect(msg: Reply, kind: type) -> Any:
@@ -81,6 +82,12 @@ def _frame_late(inputs: FrameInputs, limit: float | None, drawn: int) -> str:
         within = f"{(limit or 0) * drawn:g} s ({drawn} frames drawn to reach it, {within} each)"
     return (f"frame {inputs.frame} (iTime={inputs.time:g}) did not finish within {within}; the "
             f"shader may loop forever or be too slow at this size ({_FRAME_OPTION})")
+
+
+def _done_late(limit: float | None, trailing: int) -> str:
+    what = (f"the {trailing} frames drawn after the last one sent back" if trailing
+            else "releasing the GL objects")
+    return f"{what} did not finish within {(limit or 0) * max(1, trailing):g} s ({_FRAME_OPTION})"
 
 
 def iter_frames(
@@ -118,14 +125,8 @@ def iter_frames(
         drawn, flags = asked, list(emit)
         order = list(range(sum(flags)))
     checks.precheck(shader)  # the site's rules first, in the same words as `shadertoy lint`
-    # each frame sent back has the deadline of the frames drawn for it, itself included
-    budgets: list[tuple[FrameInputs, int]] = []
-    pending = 0
-    for f, e in zip(drawn, flags):
-        pending += 1
-        if e:
-            budgets.append((f, pending))
-            pending = 0
+    sent = [f for f, e in zip(drawn, flags) if e]
+    counts, trailing = frames_per_reply(flags)
     worker = workers.shared()
     worker.send(FramesRequest(shader, (w, h), tuple(drawn), tuple(flags), float_output,
                               zero_init, draw_only, stand_in, cube_size))
@@ -137,9 +138,8 @@ def iter_frames(
         dtype = np.float32 if float_output else np.uint8
         in_order: InOrder[np.ndarray] = InOrder(order)
         arr: np.ndarray
-        for inputs, n in budgets:
-            msg = worker.receive(_deadline(None if timeout is None else timeout * n),
-                                 late=_frame_late(inputs, timeout, n),
+        for inputs, n in zip(sent, counts):
+            msg = worker.receive(_deadline(timeout, n), late=_frame_late(inputs, timeout, n),
                                  doing=f"drawing frame {inputs.frame} (iTime={inputs.time:g})")
             if draw_only:
                 draw_s += _expect(msg, Drawn).draw_s
@@ -150,10 +150,7 @@ def iter_frames(
                 read_s += frame.readback_s
                 arr = np.frombuffer(frame.data, dtype=dtype).reshape(h, w, 4)
             yield from in_order.put(arr)
-        limit = None if timeout is None else timeout * max(1, pending)
-        _expect(worker.receive(_deadline(limit),
-                               late=f"the last {pending} frames, drawn to advance the buffers, "
-                                    f"did not finish within {limit or 0:g} s ({_FRAME_OPTION})",
+        _expect(worker.receive(_deadline(timeout, trailing), late=_done_late(timeout, trailing),
                                doing="finishing the frames"), Done)
         if stats is not None:
             stats.append(RenderStats(compiled.context_s, compiled.compile_s, draw_s, read_s))

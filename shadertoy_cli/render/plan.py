@@ -64,6 +64,19 @@ def hand_back(asked: Sequence[FrameInputs], drawn: Sequence[FrameInputs],
     return [index[f.frame] for f in asked]
 
 
+def frames_per_reply(emit: Sequence[bool]) -> tuple[list[int], int]:
+    """For each frame sent back, how many frames are drawn for it (itself and the unsent ones
+    just before it: its deadline covers them all); and how many unsent ones follow the last."""
+    counts: list[int] = []
+    pending = 0
+    for e in emit:
+        pending += 1
+        if e:
+            counts.append(pending)
+            pending = 0
+    return counts, pending
+
+
 class InOrder(Generic[T]):
     """Items arrive in the order sent and leave in the order asked (``order``: for each place
     asked, the index of the item sent that fills it, as :func:`hand_back` gives it). Each item
