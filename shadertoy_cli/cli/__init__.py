@@ -52,4 +52,7 @@ def cli() -> None:
 
 
 def main() -> None:
-    cli(prog_name="shadertoy")
+    from shadertoy_cli.cli.signals import exit_on_signals
+
+    with exit_on_signals():
+        cli(prog_name="shadertoy")

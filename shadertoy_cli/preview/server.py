@@ -164,7 +164,7 @@ class PreviewState:
         ``render`` applies it (``textures.apply_script``): for the page to replay a frame as CI
         draws it."""
         from shadertoy_cli.frame import timeline
-        from shadertoy_cli.media.textures import apply_script
+        from shadertoy_cli.render.plan import apply_script
 
         manifest = self.shader.manifest if self.shader is not None else None
         out = []

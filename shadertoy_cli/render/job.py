@@ -7,22 +7,18 @@ through a callback.
 from __future__ import annotations
 
 import datetime as dt
-import shutil
-import subprocess
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import BinaryIO, Callable
 
 from shadertoy_cli import __version__
-
 from shadertoy_cli.media import output
-
 from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
-                                  render_sound_blocks)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
+                                      render_sound_blocks)
+from shadertoy_cli.render.plan import plan_frames
 from shadertoy_cli.shader import Shader, load_shader
 
 DEFAULT_SIZE = (640, 360)
@@ -132,7 +128,8 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     output.check_target(spec)
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
-        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
+        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
+                                            compile_timeout=job.compile_timeout),
                         samples)
         return [spec.target]
     frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
