@@ -8,6 +8,10 @@
 (b) zero: size-coded shaders that read uninitialised locals, ours with zero_init=True and
     zero_init=False against WebGL2.
 (d) probes: every probe WebGL2 compiles, rendered here too at 64x36 and compared.
+(e) passes: every shader folder under shaders/ and tools/webgl/multipass/ (probes of the site's
+    pass semantics), frames 1, 10, 60, against the site's player in WebGL2 (player.js): PSNR
+    per frame (tools/webgl/passes.py).
+(f) sound: the same folders' Sound pass, our WAV export against the site's, sample by sample.
 (c) lint: every entry of tests/lint_corpus/{good,broken} and tools/webgl/probes, each pass
     assembled as lint assembles it, compiled (and linked) in WebGL2; the verdict and the first
     error's (file, line), mapped with ``Assembled.locate``, against `shadertoy lint --format json`.
@@ -21,6 +25,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import math
 import os
 import re
 import subprocess
@@ -36,6 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(ROOT))
 
 from browser import WebGL, uniforms_js  # noqa: E402
+import passes  # noqa: E402
 
 from shadertoy_cli.lint import engine as lint  # noqa: E402
 from shadertoy_cli.chapters import list_chapters  # noqa: E402
@@ -88,6 +94,7 @@ class Cmp:
     at_edge: float = 0.0
     note: str = ""
     ok: bool = True
+    psnr: float = math.inf
 
 
 EDGE = 48
@@ -145,7 +152,8 @@ def compare_one(wg: WebGL, name: str, shader: Shader, t: float | FrameInputs,
     theirs, ms_webgl = webgl_render(wg, shader, size, inputs)
     mx, rmse, bad, at_edge = metrics(ours, theirs)
     save_side_by_side(out / f"{name}{tag}.png", ours, theirs)
-    return Cmp(name + tag, t, mx, rmse, bad, ms_ours, ms_webgl, at_edge)
+    return Cmp(name + tag, t, mx, rmse, bad, ms_ours, ms_webgl, at_edge,
+               psnr=passes.psnr(ours, theirs))
 
 
 def render_targets() -> list[tuple[str, Shader, float]]:
@@ -195,12 +203,13 @@ def judge(c: Cmp) -> None:
         c.note = c.note or "DISAGREES"
 
 
-HEAD = (f"{'shader':<34}{'iTime':>6}{'max':>5}{'RMSE':>8}{'>2/255':>9}{'@edge':>7}"
+HEAD = (f"{'shader':<34}{'iTime':>6}{'max':>5}{'RMSE':>8}{'PSNR':>6}{'>2/255':>9}{'@edge':>7}"
         f"{'ours ms':>9}{'webgl ms':>9}  verdict")
 
 
 def print_row(c: Cmp, flush: bool = False) -> None:
-    print(f"{c.name:<34}{c.time:>6g}{c.max_abs:>5}{c.rmse:>8.3f}{c.bad_pct:>8.2f}%"
+    print(f"{c.name:<34}{c.time:>6g}{c.max_abs:>5}{c.rmse:>8.3f}{passes._fmt_psnr(c.psnr):>6}"
+          f"{c.bad_pct:>8.2f}%"
           f"{c.at_edge:>6.0f}%{c.ms_ours:>9.0f}{c.ms_webgl:>9.0f}  {'ok' if c.ok else 'FAIL'} {c.note}",
           flush=flush)
 
@@ -414,14 +423,16 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--size", default="320x180")
     ap.add_argument("--out", default=str(ROOT / "out" / "webgl"))
-    ap.add_argument("--only", choices=("render", "zero", "lint", "probes"), action="append")
+    ap.add_argument("--only", choices=("render", "zero", "lint", "probes", "passes", "sound"),
+                    action="append")
     ap.add_argument("--json", help="also write the results here")
     args = ap.parse_args(argv)
     w, h = map(int, args.size.lower().split("x"))
     out = Path(args.out)
-    parts = args.only or ["render", "zero", "lint", "probes"]
+    parts = args.only or ["render", "zero", "probes", "passes", "sound", "lint"]
     failed = 0
     report: dict = {}
+    summary: list[str] = []
     with WebGL() as wg:
         info = wg.info()
         report["browser"] = info
@@ -438,11 +449,13 @@ def main(argv: list[str] | None = None) -> int:
             rows = part_render(wg, (w, h), out)
             failed += sum(not c.ok for c in rows)
             report["render"] = [c.__dict__ for c in rows]
+            summary.append(f"(a) Image renders     : {sum(c.ok for c in rows)}/{len(rows)} agree")
         if "zero" in parts:
             print(f"\n(b) uninitialised locals at {w}x{h}, iTime=1: ours vs WebGL2\n{HEAD}")
             rows = part_zero(wg, (w, h), out)
             failed += sum(not c.ok for c in rows)
             report["zero"] = [c.__dict__ for c in rows]
+            summary.append(f"(b) zero-init         : {sum(c.ok for c in rows)}/{len(rows)} agree")
         if "lint" in parts:
             print("\n(c) lint verdicts vs WebGL2 compile")
             vs = part_lint(wg)
@@ -452,13 +465,40 @@ def main(argv: list[str] | None = None) -> int:
             report["lint"] = [dict(v.__dict__, verdict_agrees=v.verdict_agrees,
                                    line_agrees=v.line_agrees) for v in vs]
             print(f"{len(vs) - len(bad)}/{len(vs)} entries agree")
+            summary.append(f"(c) lint verdicts     : {len(vs) - len(bad)}/{len(vs)} agree "
+                           f"({sum(v.verdict_agrees for v in vs)}/{len(vs)} in verdict)")
         if "probes" in parts:
             print(f"\n(d) probes WebGL2 compiles, rendered at 64x36, iTime=1: ours vs WebGL2\n{HEAD}")
             rows = part_probes(wg, out)
             failed += sum(not c.ok for c in rows)
             report["probes"] = [c.__dict__ for c in rows]
+            summary.append(f"(d) probes rendered   : {sum(c.ok for c in rows)}/{len(rows)} agree "
+                           f"({sum(c.max_abs == 0 for c in rows)} identical)")
+        if "passes" in parts:
+            print(f"\n(e) whole shaders at {w}x{h}, frames 1, 10, 60: ours vs the site's player "
+                  "in WebGL2")
+            rows = passes.part_passes(wg, (w, h), out)
+            failed += sum(not c.ok for c in rows)
+            report["passes"] = [c.__dict__ for c in rows]
+            summary.append(f"(e) multipass shaders : {sum(c.ok for c in rows)}/{len(rows)} agree "
+                           f"(PSNR >= {passes.MIN_PSNR:g} dB at every frame; "
+                           f"{sum(bool(c.psnr) and all(map(math.isinf, c.psnr)) for c in rows)}"
+                           " identical)")
+        if "sound" in parts:
+            print(f"\n(f) Sound passes, {passes.SOUND_BLOCKS} blocks: our WAV vs the site's "
+                  "WAV export")
+            rows = passes.part_sound(wg)
+            failed += sum(not c.ok for c in rows)
+            report["sound"] = [c.__dict__ for c in rows]
+            summary.append(f"(f) sound             : {sum(c.ok for c in rows)}/{len(rows)} agree "
+                           f"(largest sample difference {max((c.max_diff for c in rows), default=0)}"
+                           f", at most {passes.MAX_SAMPLE_DIFF} allowed)")
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=1, default=str))
+    print("\nsummary")
+    for line in summary:
+        print("  " + line)
+    report["summary"] = summary
     print(f"\n{failed} disagreement(s); side-by-side images (ours | WebGL2 | |diff|x16) in {out}")
     return 1 if failed else 0
 
