@@ -24,6 +24,21 @@ PREFIX = (
     "#endif\n"
 )
 
+#: What the renderer puts right after the site's prefix for a desktop driver (never for lint,
+#: which judges the site's own text). The prefix leaves ``sampler2D`` and ``samplerCube`` at the
+#: ES default, lowp, and ``sampler3D`` mediump; WebGL2 returns texels at full precision anyway
+#: (SwiftShader and ANGLE's desktop backends), but Mesa's llvmpipe honours them and rounds every
+#: ``texture``/``texelFetch`` result to a 16-bit float (7076.65 reads 7076, 0.1 reads 0.099976).
+#: llvmpipe also converts a ``mediump``/``lowp`` int to a 16-bit float (``float(i)`` of 707600
+#: is inf), where WebGL2 keeps full precision; user ``mediump``/``lowp`` floats are not lowered,
+#: but making every qualifier ``highp`` covers both (measured: tools/webgl probes
+#: ``mediump_int``, ``precision_feedback``, ``volume_precision``).
+DRIVER_PRELUDE = (
+    "#define lowp highp\n"
+    "#define mediump highp\n"
+    "precision highp sampler2D; precision highp samplerCube; precision highp sampler3D;\n"
+)
+
 #: The full-screen vertex shader (the site draws a quad covering the target).
 VERTEX_SHADER = (
     "#version 300 es\n"
@@ -203,12 +218,15 @@ def assemble(
     *,
     hw_performance: int = 1,
     zero_init: bool = True,
+    driver: bool = False,
 ) -> Assembled:
     """The fragment source the site compiles for ``pass_``, with Common pasted in.
 
     ``zero_init`` adds initialisers to uninitialised variables (see :mod:`shadertoy_cli.glsl`);
-    it never changes line numbers."""
-    head = PREFIX + header(pass_.kind, pass_.sampler_types, hw_performance)
+    it never changes line numbers. ``driver`` adds what a desktop driver needs to compute what
+    WebGL2 computes (:data:`DRIVER_PRELUDE`); the renderer sets it, lint never does."""
+    prelude = DRIVER_PRELUDE if driver else ""
+    head = PREFIX + prelude + header(pass_.kind, pass_.sampler_types, hw_performance)
     segments: list[Segment] = []
     parts = [head]
     line = head.count("\n") + 1

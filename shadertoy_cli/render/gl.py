@@ -239,7 +239,8 @@ class Renderer(GLOwner):
             raise CompileError(problems)
         errors: list[Diagnostic] = []
         for p in drawn:
-            assembled = assemble(p, self.shader.common, zero_init=self.zero_init)
+            assembled = assemble(p, self.shader.common, zero_init=self.zero_init,
+                                 driver=True)
             try:
                 prog = self._compile(assembled)
             except CompileError as e:
@@ -491,7 +492,7 @@ class SoundRenderer(GLOwner):
             problem = check_entry_point(sound)
             if problem is not None:
                 raise CompileError([problem])
-            self.assembled = assemble(sound, shader.common)
+            self.assembled = assemble(sound, shader.common, driver=True)
             self.program = self._keep(compile_program(self.ctx, self.assembled))
             quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
             self.vbo = self._keep(self.ctx.buffer(quad.tobytes()))

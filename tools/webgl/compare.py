@@ -183,6 +183,8 @@ UNIFORM_INPUTS = FrameInputs(time=3.7, frame=222, fps=30.0, mouse=(123.5, 45.25,
 def part_render(wg: WebGL, size, out: Path) -> list[Cmp]:
     rows = []
     for name, sh, t in render_targets():
+        if passes.MATCH not in name:
+            continue
         c = compare_one(wg, name, sh, t, size, out)
         judge(c)
         rows.append(c)
@@ -245,6 +247,8 @@ def part_probes(wg: WebGL, out: Path, size=(64, 36)) -> list[Cmp]:
 
     rows = []
     for f in sorted((HERE / "probes").glob("*.glsl")):
+        if passes.MATCH not in f.stem:
+            continue
         sh = Shader.from_code(read_source(f), str(f))
         r = wg.compile_only(assemble(sh.image, None, zero_init=False).source)
         if not (r.compile_ok and r.link_ok) or f.stem in SKIP_RENDER:
@@ -352,7 +356,7 @@ def run_lint(paths: list[Path]) -> list[dict]:
 
 
 def part_lint(wg: WebGL) -> list[Verdict]:
-    entries = corpus_entries()
+    entries = [e for e in corpus_entries() if passes.MATCH in str(e)]
     diags = run_lint(entries)
     rows = []
     for e in entries:
@@ -426,8 +430,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", choices=("render", "zero", "lint", "probes", "passes", "sound"),
                     action="append")
     ap.add_argument("--json", help="also write the results here")
+    ap.add_argument("--match", help="only shaders, probes and entries whose name contains this")
     args = ap.parse_args(argv)
     w, h = map(int, args.size.lower().split("x"))
+    passes.MATCH = args.match or ""
     out = Path(args.out)
     parts = args.only or ["render", "zero", "probes", "passes", "sound", "lint"]
     failed = 0

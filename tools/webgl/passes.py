@@ -39,6 +39,8 @@ SOUND_BLOCKS = 2
 #: Whole shaders that differ for a reason that is not ours, with the reason and a looser
 #: PSNR bound they must still meet.
 KNOWN: dict[str, tuple[str, float]] = {}
+#: only targets whose name contains this (compare.py --match)
+MATCH = ""
 
 
 @dataclass
@@ -74,7 +76,7 @@ def targets() -> list[tuple[str, Path]]:
            if d.is_dir() and (d / "image.glsl").is_file()]
     out += [(f"probe/{d.name}", d) for d in sorted((HERE / "multipass").iterdir())
             if d.is_dir()]
-    return out
+    return [(n, d) for n, d in out if MATCH in n]
 
 
 def _side_by_side(path: Path, ours: np.ndarray, theirs: np.ndarray) -> None:

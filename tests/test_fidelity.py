@@ -1,0 +1,73 @@
+"""Render semantics that the site's WebGL2 has and a desktop driver does not by itself (issue 11).
+
+Each expected value here was measured in WebGL2 (headless Chromium, tools/webgl: `make
+webgl-check`, parts (d) to (f)), never taken from our renderer.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import image
+from shadertoy_cli.frame import single_frame
+from shadertoy_cli.media.textures import write_volume
+from shadertoy_cli.render.api import iter_frames, render_frame, with_history
+from shadertoy_cli.shader import load_shader
+
+
+def folder(tmp_path: Path, files: dict[str, str], name: str = "shader") -> Path:
+    d = tmp_path / name
+    d.mkdir(exist_ok=True)
+    for fname, text in files.items():
+        (d / fname).write_text(textwrap.dedent(text).lstrip("\n"), encoding="utf-8")
+    return d
+
+
+def frame_of(d: Path, frame: int, size=(4, 2), **kw) -> np.ndarray:
+    frames, emit = with_history([single_frame(frame=frame)])
+    return list(iter_frames(load_shader(d), size, frames, emit=emit, float_output=True, **kw))[-1]
+
+
+# --- 1. texel reads at full precision -------------------------------------------------------
+
+def test_buffer_texels_read_back_at_full_precision(tmp_path):
+    # WebGL2: 7076.65 and 0.1 come back as stored; llvmpipe's lowp sampler2D gave 7076, 0.099976
+    d = folder(tmp_path, {
+        "buffer_a.glsl": """
+            void mainImage(out vec4 c, in vec2 f) {
+                c = iFrame == 0 ? vec4(7076.65, 0.1, 0.0, 0.0)
+                                : texelFetch(iChannel0, ivec2(f), 0) + vec4(0.0, 0.0, 0.0, 0.01);
+            }""",
+        "image.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                      "{ c = texture(iChannel0, f / iResolution.xy).xyww; }",
+        "shadertoy.toml": '[buffer_a]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n'
+                          '[image]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n'})
+    a = frame_of(d, 30)[0, 0]
+    assert a[0] == np.float32(7076.65) and a[1] == np.float32(0.1)
+    assert a[2] == pytest.approx(0.30, abs=1e-5)  # 30 additions of 0.01, each read back exactly
+
+
+def test_volume_texels_read_at_full_precision(tmp_path):
+    # WebGL2 reads a 200/255 voxel as 0.7843138, though the site declares mediump sampler3D
+    d = tmp_path / "shader"
+    d.mkdir()
+    write_volume(d / "v.bin", np.full((2, 2, 2, 1), 200, np.uint8))
+    folder(tmp_path, {
+        "image.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                      "{ c = vec4(texelFetch(iChannel0, ivec3(1, 1, 1), 0).x); }",
+        "shadertoy.toml": '[image]\niChannel0 = { volume = "v.bin", filter = "nearest" }\n'})
+    a = render_frame(load_shader(d), (1, 1), float_output=True)[0, 0]
+    assert a[0] == pytest.approx(200 / 255, abs=1e-6)  # llvmpipe's mediump read: 0.78418
+
+
+def test_mediump_and_lowp_ints_convert_at_full_precision():
+    # WebGL2: float(i) of a mediump int 707600 is 707600; llvmpipe gave inf (a 16-bit float)
+    a = render_frame(image("""
+        mediump int i = int(f.x + 0.5) * 707600;
+        lowp int j = int(f.y + 0.5) * 1500;
+        c = vec4(float(i), float(j), 0.0, 0.0);"""), (1, 1), float_output=True)[0, 0]
+    assert tuple(a[:2]) == (707600.0, 1500.0)
