@@ -71,3 +71,38 @@ def test_mediump_and_lowp_ints_convert_at_full_precision():
         lowp int j = int(f.y + 0.5) * 1500;
         c = vec4(float(i), float(j), 0.0, 0.0);"""), (1, 1), float_output=True)[0, 0]
     assert tuple(a[:2]) == (707600.0, 1500.0)
+
+
+# --- 2. cubemaps uploaded with vflip --------------------------------------------------------
+
+def _sky(tmp_path: Path, vflip: bool) -> Path:
+    from shadertoy_cli.media.output import write_still
+
+    d = tmp_path / f"sky{int(vflip)}"
+    (d / "sky").mkdir(parents=True)
+    for i in range(6):  # face i: red = 40 * i; green marks the file's top row
+        face = np.zeros((4, 4, 4), np.uint8)
+        face[..., 0] = 40 * i
+        face[0, :, 1] = 255
+        face[..., 3] = 255
+        write_still(d / "sky" / (f"abc_{i}.png" if i else "abc.png"), face)
+    folder(tmp_path, {
+        "image.glsl": """
+            void mainImage(out vec4 c, in vec2 f) {
+                // the centre of +Y and -Y, then the top edge of +X (t = -1 on +X is +Y)
+                vec3 dirs[3] = vec3[3](vec3(0, 1, 0), vec3(0, -1, 0), vec3(1, 0.9, 0));
+                c = texture(iChannel0, dirs[int(f.x)]);
+            }""",
+        "shadertoy.toml": f'[image]\niChannel0 = {{ cubemap = "sky", filter = "nearest", '
+                          f'vflip = {str(vflip).lower()} }}\n'}, d.name)
+    return d
+
+
+def test_cubemap_vflip_flips_the_faces_and_swaps_plus_and_minus_y(tmp_path):
+    # WebGL2 (tools/webgl/multipass/cubemap_vflip): with vflip, looking up shows image 3
+    a = render_frame(load_shader(_sky(tmp_path, True)), (3, 1))[0]
+    assert [int(a[i, 0]) for i in range(2)] == [120, 80]
+    assert a[2, 1] == 0  # +X's file top row went to the bottom
+    b = render_frame(load_shader(_sky(tmp_path, False)), (3, 1))[0]
+    assert [int(b[i, 0]) for i in range(2)] == [80, 120]
+    assert b[2, 1] == 255  # GL's +X: t = -1 (up) is row 0 of the file

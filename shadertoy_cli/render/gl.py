@@ -330,7 +330,10 @@ class Renderer(GLOwner):
             faces = inputs_mod.cubemap_faces(ch.source)
             n = faces[0].shape[0]
             if ch.sampler.vflip:
+                # the site's upload (piLibs CreateTextureFromImage) flips every face and passes
+                # image 3 as +Y and image 2 as -Y: a flipped cube is turned upside down whole
                 faces = [f[::-1] for f in faces]
+                faces[2], faces[3] = faces[3], faces[2]
             if faces[0].dtype == np.uint8:
                 tex = ctx.texture_cube((n, n), 4, b"".join(f.tobytes() for f in faces))
             else:
