@@ -106,3 +106,40 @@ def test_cubemap_vflip_flips_the_faces_and_swaps_plus_and_minus_y(tmp_path):
     b = render_frame(load_shader(_sky(tmp_path, False)), (3, 1))[0]
     assert [int(b[i, 0]) for i in range(2)] == [80, 120]
     assert b[2, 1] == 255  # GL's +X: t = -1 (up) is row 0 of the file
+
+
+# --- 3. unbound channels read (0, 0, 0, 1) --------------------------------------------------
+
+def test_a_channel_a_pass_leaves_unbound_reads_opaque_black(tmp_path):
+    # WebGL2 (tools/webgl/multipass/unbound_channel): the site detaches every texture unit
+    # after each pass, so Image's unbound iChannel0 does not see Buffer A's input, and Buffer
+    # A's unbound iChannel1 does not see what the Image pass bound there the frame before
+    from shadertoy_cli.media.output import write_still
+
+    d = tmp_path / "shader"
+    d.mkdir()
+    write_still(d / "t.png", np.full((2, 2, 4), 255, np.uint8))
+    folder(tmp_path, {
+        "buffer_a.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                         "{ c = texture(iChannel0, vec2(0.5)) + texture(iChannel1, vec2(0.5)); }",
+        "image.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                      "{ c = vec4(texture(iChannel0, vec2(0.5)).xw, texture(iChannel1, vec2(0.5)).xw); }",
+        "shadertoy.toml": '[buffer_a]\niChannel0 = { texture = "t.png" }\n'
+                          '[image]\niChannel1 = { pass = "Buffer A", filter = "nearest" }\n'})
+    for frame in (0, 3):
+        a = frame_of(d, frame, (1, 1))[0, 0]
+        # image's iChannel0: (0, 0, 0, 1); Buffer A = texture (1, 1, 1, 1) + unbound (0, 0, 0, 1)
+        assert tuple(a) == (0.0, 1.0, 1.0, 1.0), frame
+
+
+# --- 7. stock cubemaps report resolution 0 ---------------------------------------------------
+
+def test_stock_cubemap_resolution_is_zero_but_loaded(tmp_path):
+    # WebGL2 (tools/webgl/multipass/cubemap_vflip, its left strip): iChannelResolution and
+    # iChN.size stay 0 for a stock cubemap; Cube A reports its face size
+    d = _sky(tmp_path, True)
+    (d / "image.glsl").write_text(
+        "void mainImage(out vec4 c, in vec2 f) "
+        "{ c = vec4(iChannelResolution[0].x, iCh0.size.y, float(iCh0.loaded), 0.0); }")
+    a = render_frame(load_shader(d), (1, 1), float_output=True)[0, 0]
+    assert tuple(a[:3]) == (0.0, 0.0, 1.0)

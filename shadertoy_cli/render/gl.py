@@ -137,6 +137,20 @@ def compile_program(ctx: Any, assembled: Assembled) -> Any:
         raise CompileError(diags) from None
 
 
+def _unbound_texture(ctx: Any) -> Any:
+    """GL's texture name 0 as a moderngl texture: binding it detaches a unit's 2D texture."""
+    return ctx.external_texture(0, (1, 1), 4, 0, "f1")
+
+
+def _detach(unbound: Any) -> None:
+    """Detach the 2D texture of units 0-3, as the site does after every pass (piLibs
+    DettachTextures): a channel the next pass does not bind then reads (0, 0, 0, 1), never a
+    texture an earlier pass bound there. (Its samplerCube and sampler3D channels are bound
+    whenever declared, so their targets need no detaching.)"""
+    for unit in range(4):
+        unbound.use(location=unit)
+
+
 class GLOwner:
     """Owns the GL objects it makes (``_keep``) and releases them all, then its context if it
     made it, in ``close()``."""
@@ -285,6 +299,7 @@ class Renderer(GLOwner):
                 pg.bindings.append((i, ch))
         self.keyboard = self._keep(self.ctx.texture((256, 3), 1, dtype="f1"))
         self.keyboard.filter = (self._gl.NEAREST, self._gl.NEAREST)
+        self._unbound = _unbound_texture(self.ctx)
 
     def _double(self, size: tuple[int, int], dtype: str) -> _Target:
         texs, fbos = [], []
@@ -339,7 +354,9 @@ class Renderer(GLOwner):
             else:
                 tex = ctx.texture_cube((n, n), 4, b"".join(
                     np.ascontiguousarray(f, np.float32).tobytes() for f in faces), dtype="f4")
-            res = (float(n), float(n), 1.0)
+            # the site leaves iChannelResolution and iChN.size at 0 for a stock cubemap (its
+            # Paint_Image sets no resolution for one; only Cube A reports its face size)
+            res = (0.0, 0.0, 0.0)
         else:  # volume
             v = inputs_mod.read_volume(ch.source)
             d, h, w, c = v.shape
@@ -395,7 +412,7 @@ class Renderer(GLOwner):
             if f"iCh{i}.size" in prog:
                 prog[f"iCh{i}.size"].value = res[i]
             if f"iCh{i}.loaded" in prog:
-                prog[f"iCh{i}.loaded"].value = 1 if res[i][0] > 0 else 0
+                prog[f"iCh{i}.loaded"].value = 1 if any(j == i for j, _ in pg.bindings) else 0
         return PassContext(self.width, self.height, tuple(res))
 
     def _set_uniforms(self, prog: Any, kind: PassKind, inputs: FrameInputs,
@@ -424,6 +441,7 @@ class Renderer(GLOwner):
                 target.fbos[back].use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
+                _detach(self._unbound)
                 target.front = back
                 if target.mipmaps:
                     target.texture.build_mipmaps()
@@ -431,6 +449,7 @@ class Renderer(GLOwner):
                 self.fbo.use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
+                _detach(self._unbound)
         self.frame_index = inputs.frame + 1
 
     def _draw_cube(self, pg: _PassGL, inputs: FrameInputs, pctx: PassContext) -> None:
@@ -452,6 +471,7 @@ class Renderer(GLOwner):
             pg.vao.render(self._gl.TRIANGLE_STRIP)
             self._face_fbo.read_into(self._face_buf, components=4, dtype="f2")
             target.textures[back].write(face, self._face_buf)
+        _detach(self._unbound)
         target.front = back
         if target.mipmaps:
             target.texture.build_mipmaps()
