@@ -73,7 +73,7 @@ def test_sample_index_and_packing_are_exact(tmp_path):
     data, _ = read_wav(out)
     n = np.arange(len(data))
     a = (n % 1024) / 512.0 - 1.0
-    expect = np.floor((0.5 + 0.5 * a) * 65536) - 32768  # the site's packing, then signed
+    expect = np.floor((0.5 + 0.5 * a) * 65536) - 32767  # the site's packing and WAV export
     assert np.array_equal(data[:, 0], expect.astype(np.int16))  # every sample, both blocks
     diff = (data[:, 1].astype(int) - data[:, 0] + 32768) % 65536 - 32768  # the saw wraps
     assert np.abs(diff).max() <= 64  # time agrees with the sample index (float32 rounding)
@@ -81,8 +81,11 @@ def test_sample_index_and_packing_are_exact(tmp_path):
 
 def test_decode_and_block_count():
     assert blocks_for(60.0) == (11, 60 * 44100)
-    texels = np.array([[0, 128, 255, 255], [0, 0, 0, 0]], np.uint8)
-    assert decode_block(texels).tolist() == [[0, 32767], [-32768, -32768]]
+    # the site's WAV words (lo + 256*hi) - 32767, wrapped into 16 bits as an Int16Array does:
+    # v = 0 (q = 32768) -> 1, q = 65535 -> 32768 -> -32768, v = -1 (q = 0) -> -32767,
+    # v = +1 (q = 65536: high byte saturated, low byte 0) -> 32513
+    texels = np.array([[0, 128, 255, 255], [0, 0, 0, 255], [254, 255, 1, 0]], np.uint8)
+    assert decode_block(texels).tolist() == [[1, -32768], [-32767, 32513], [32767, -32766]]
 
 
 def test_wav_options(tmp_path):

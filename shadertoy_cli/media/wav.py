@@ -27,12 +27,18 @@ def blocks_for(duration: float, rate: int = SAMPLE_RATE) -> tuple[int, int]:
 
 
 def decode_block(block: np.ndarray) -> np.ndarray:
-    """(n, 4) uint8 texels -> (n, 2) int16 stereo samples. q in 0..65535 maps to q - 32768,
-    so v = -1 gives -32768 and v = 0 gives 0 (the value 65536 of v = 1 saturates at 32767)."""
+    """(n, 4) uint8 texels -> (n, 2) int16 stereo samples, as the site's WAV export writes
+    them (effect.js ``saveScreenshot``): ``(lo + 256*hi) - 32767`` stored into an Int16Array,
+    which wraps 32768 to -32768.
+
+    So v = -1 gives -32767 and v = 0 gives +1 (q = 32768). v = +1 gives q = 65536, one past 16
+    bits: the high byte saturates at 255 in the RGBA8 block and the low byte is 0, so it
+    writes 32513. A v just below 1 (q = 65535) writes -32768, the wrapped 32768."""
     b = block.astype(np.int32)
     left = b[:, 0] + 256 * b[:, 1]
     right = b[:, 2] + 256 * b[:, 3]
-    return (np.stack([left, right], axis=1) - 32768).astype(np.int16)
+    words = np.stack([left, right], axis=1) - 32767
+    return ((words + 32768) % 65536 - 32768).astype(np.int16)
 
 
 def write_wav(path: str, blocks: Iterable[np.ndarray], samples: int,
