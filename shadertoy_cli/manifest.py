@@ -35,7 +35,7 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from shadertoy_cli.errors import InputError
-from shadertoy_cli.passes import PASS_FILES, ChannelInput, InputKind, Sampler
+from shadertoy_cli.passes import PASS_FILES, ChannelInput, InputKind, Sampler, sound_input_problem
 
 MANIFEST_NAME = "shadertoy.toml"
 SECTION_TO_PASS = {Path(f).stem: name for name, (_, f) in PASS_FILES.items()}
@@ -183,7 +183,12 @@ def parse_manifest(text: str, path: Path, folder: Path) -> Manifest:
                 if not m:
                     raise r.fail(f"[{key}] unknown key {slot!r} (expected iChannel0..iChannel3)",
                                  rf"^\s*{re.escape(slot)}\s*=")
-                slots[int(m.group(1))] = r.channel(key, slot, v, folder)
+                ch = r.channel(key, slot, v, folder)
+                problem = sound_input_problem(ch) if key == "sound" else None
+                if problem is not None:
+                    raise InputError(problem, path=str(path),
+                                     line=_line_of(text, rf"^\s*{re.escape(slot)}\s*="))
+                slots[int(m.group(1))] = ch
             man.channels[SECTION_TO_PASS[key]] = tuple(slots)
         elif key == "script":
             man.mouse, man.keys = _script(r, value)

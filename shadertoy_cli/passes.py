@@ -95,3 +95,19 @@ class Pass:
     @property
     def sampler_types(self) -> tuple[str, ...]:
         return tuple(c.sampler_type if c else "sampler2D" for c in self.channels)
+
+
+def sound_input_problem(ch: ChannelInput) -> str | None:
+    """Why the site's Sound pass cannot read ``ch``, or None when it can.
+
+    The site renders the Sound pass once, before any frame, binding only its texture inputs
+    (effect.js ``iRenderSound``; a volume is bound but declared ``sampler2D`` there, so it reads
+    black). Buffers, Cube A, the keyboard, cubemaps and media are never bound in it."""
+    if ch.kind is InputKind.TEXTURE:
+        return None
+    what = {InputKind.BUFFER: f"{ch.source} (a buffer)", InputKind.KEYBOARD: "the keyboard",
+            InputKind.CUBEMAP: "Cube A" if ch.source == "Cube A" else "a cubemap",
+            InputKind.VOLUME: "a volume", InputKind.UNAVAILABLE: f"{ch.source} media"}[ch.kind]
+    return (f"the Sound pass cannot read {what}: the site renders Sound once, before any "
+            "frame, and binds only textures there (a volume is declared sampler2D and reads "
+            "black); bind a texture or read it in another pass")

@@ -143,3 +143,49 @@ def test_stock_cubemap_resolution_is_zero_but_loaded(tmp_path):
         "{ c = vec4(iChannelResolution[0].x, iCh0.size.y, float(iCh0.loaded), 0.0); }")
     a = render_frame(load_shader(d), (1, 1), float_output=True)[0, 0]
     assert tuple(a[:3]) == (0.0, 0.0, 1.0)
+
+
+# --- 4. the Sound pass's channels -------------------------------------------------------------
+
+def test_the_sound_pass_reads_its_textures_with_their_resolution(tmp_path):
+    # WebGL2 (tools/webgl/multipass/sound_channels): iRenderSound binds the Sound pass's
+    # textures and sets iChannelResolution; the WAV was pinned at -32768 when they were unbound
+    from shadertoy_cli.media.output import write_still
+    from shadertoy_cli.media.wav import decode_block
+    from shadertoy_cli.render.api import render_sound_blocks
+
+    d = tmp_path / "shader"
+    d.mkdir()
+    px = np.zeros((1, 4, 4), np.uint8)
+    px[0, :, 0] = [0, 64, 128, 192]
+    px[..., 3] = 255
+    write_still(d / "t.png", px)
+    folder(tmp_path, {
+        "sound.glsl": """
+            vec2 mainSound(int samp, float time) {
+                float r = texelFetch(iChannel0, ivec2(samp % 4, 0), 0).r;
+                return vec2(r * 2.0 - 1.0, iChannelResolution[0].x / 8.0 - 1.0);
+            }""",
+        "shadertoy.toml": '[sound]\niChannel0 = { texture = "t.png", filter = "nearest" }\n'})
+    pcm = decode_block(next(render_sound_blocks(load_shader(d), 1)))
+    v = np.array([0, 64, 128, 192]) / 255.0 * 2.0 - 1.0
+    expect = np.floor((0.5 + 0.5 * v) * 65536) - 32767
+    assert pcm[:8, 0].tolist() == list(expect.astype(int)) * 2
+    assert pcm[0, 1] == np.floor((0.5 + 0.5 * -0.5) * 65536) - 32767  # resolution 4 -> -0.5
+
+
+@pytest.mark.parametrize("binding, what", [
+    ('{ pass = "Buffer A" }', "Buffer A (a buffer)"), ("{ keyboard = true }", "the keyboard"),
+    ('{ volume = "v.bin" }', "a volume"), ('{ media = "mic" }', "mic media")])
+def test_the_sound_pass_refuses_what_the_site_never_binds_there(tmp_path, binding, what):
+    from shadertoy_cli import errors
+
+    d = folder(tmp_path, {
+        "sound.glsl": "vec2 mainSound(int s, float t) { return vec2(0.0); }",
+        "buffer_a.glsl": "void mainImage(out vec4 c, in vec2 f) { c = vec4(0.0); }",
+        "shadertoy.toml": f"name = \"x\"\n[sound]\niChannel2 = {binding}\n"})
+    (d / "v.bin").write_bytes(b"")
+    with pytest.raises(errors.InputError) as e:
+        load_shader(d)
+    assert e.value.line == 3 and e.value.path == str(d / "shadertoy.toml")
+    assert e.value.message.startswith(f"the Sound pass cannot read {what}: the site renders")

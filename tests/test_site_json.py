@@ -648,3 +648,19 @@ def test_force_puts_the_old_folder_back_when_the_swap_fails(tmp_path, monkeypatc
     assert (r.exit_code, r.output) == (1, f"{dest}: error: cannot write: Input/output error\n")
     assert sorted(p.name for p in dest.iterdir()) == ["mine.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+def test_import_leaves_out_sound_inputs_the_site_never_binds_with_a_note(tmp_path):
+    data = fixture("sound_media")
+    snd = next(p for p in shader_of(data)["renderpass"] if p["type"] == "sound")
+    snd["inputs"] = [{"id": 33, "src": "/presets/tex00.jpg", "ctype": "keyboard", "channel": 1,
+                      "sampler": {"filter": "nearest", "wrap": "clamp", "vflip": "true",
+                                  "srgb": "false", "internal": "byte"}}]
+    src = write_json(tmp_path, data)
+    dest = tmp_path / "out"
+    r = run("import", src, str(dest))
+    assert r.exit_code == 0, r.output
+    i = shader_of(data)["renderpass"].index(snd)
+    assert (f"{src}: note: renderpass[{i}].inputs[0]: left out: the Sound pass cannot read the "
+            "keyboard: the site renders Sound once") in r.output
+    assert "sound" not in tomllib.loads((dest / "shadertoy.toml").read_text(encoding="utf-8"))

@@ -19,10 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from shadertoy_cli.media import textures as inputs_mod
 from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputError
 from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind
+from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind, sound_input_problem
+from shadertoy_cli.render.channels import (detach, load_texture, make_sampler, texture_key,
+                                           unbound_texture)
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import VERTEX_SHADER, Assembled, assemble, check_entry_point
 from shadertoy_cli.uniforms import BY_NAME, PassContext, values_for
@@ -32,7 +33,6 @@ GL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1"
 #: Size of a Cube A face (the site renders 1024x1024).
 CUBE_SIZE = 1024
 SOUND_BLOCK = 512
-GL_SRGB8_ALPHA8 = 0x8C43
 
 # Mesa: "0:12(5): error: ..."; also NVIDIA "0(12) : error C0000: ..."
 _MESA_RE = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(preprocessor\s+)?(error|warning)\s*:\s*(.*)$")
@@ -135,20 +135,6 @@ def compile_program(ctx: Any, assembled: Assembled) -> Any:
             diags = [Diagnostic(assembled.wrapper_path, None, None, "error",
                                 text.splitlines()[-1] if text else "compile failed")]
         raise CompileError(diags) from None
-
-
-def _unbound_texture(ctx: Any) -> Any:
-    """GL's texture name 0 as a moderngl texture: binding it detaches a unit's 2D texture."""
-    return ctx.external_texture(0, (1, 1), 4, 0, "f1")
-
-
-def _detach(unbound: Any) -> None:
-    """Detach the 2D texture of units 0-3, as the site does after every pass (piLibs
-    DettachTextures): a channel the next pass does not bind then reads (0, 0, 0, 1), never a
-    texture an earlier pass bound there. (Its samplerCube and sampler3D channels are bound
-    whenever declared, so their targets need no detaching.)"""
-    for unit in range(4):
-        unbound.use(location=unit)
 
 
 class GLOwner:
@@ -299,7 +285,7 @@ class Renderer(GLOwner):
                 pg.bindings.append((i, ch))
         self.keyboard = self._keep(self.ctx.texture((256, 3), 1, dtype="f1"))
         self.keyboard.filter = (self._gl.NEAREST, self._gl.NEAREST)
-        self._unbound = _unbound_texture(self.ctx)
+        self._unbound = unbound_texture(self.ctx)
 
     def _double(self, size: tuple[int, int], dtype: str) -> _Target:
         texs, fbos = [], []
@@ -325,60 +311,15 @@ class Renderer(GLOwner):
         return _Target(texs, [])
 
     def _load_texture(self, ch: ChannelInput) -> None:
-        key = f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
-        if key in self._textures:
-            return
-        ctx = self.ctx
-        if ch.kind is InputKind.TEXTURE:
-            a = inputs_mod.read_rgba(ch.source)
-            if ch.sampler.vflip:
-                a = a[::-1]  # the site's default: row 0 of the file is the top (v = 1)
-            h, w = a.shape[:2]
-            if a.dtype == np.uint8:
-                tex = ctx.texture((w, h), 4, np.ascontiguousarray(a).tobytes(),
-                                  internal_format=GL_SRGB8_ALPHA8 if ch.sampler.srgb else None)
-            else:
-                tex = ctx.texture((w, h), 4, np.ascontiguousarray(a, np.float32).tobytes(),
-                                  dtype="f4")
-            res = (float(w), float(h), 1.0)
-        elif ch.kind is InputKind.CUBEMAP:
-            faces = inputs_mod.cubemap_faces(ch.source)
-            n = faces[0].shape[0]
-            if ch.sampler.vflip:
-                # the site's upload (piLibs CreateTextureFromImage) flips every face and passes
-                # image 3 as +Y and image 2 as -Y: a flipped cube is turned upside down whole
-                faces = [f[::-1] for f in faces]
-                faces[2], faces[3] = faces[3], faces[2]
-            if faces[0].dtype == np.uint8:
-                tex = ctx.texture_cube((n, n), 4, b"".join(f.tobytes() for f in faces))
-            else:
-                tex = ctx.texture_cube((n, n), 4, b"".join(
-                    np.ascontiguousarray(f, np.float32).tobytes() for f in faces), dtype="f4")
-            # the site leaves iChannelResolution and iChN.size at 0 for a stock cubemap (its
-            # Paint_Image sets no resolution for one; only Cube A reports its face size)
-            res = (0.0, 0.0, 0.0)
-        else:  # volume
-            v = inputs_mod.read_volume(ch.source)
-            d, h, w, c = v.shape
-            tex = ctx.texture3d((w, h, d), c, v.tobytes(),
-                                dtype="f1" if v.dtype == np.uint8 else "f4")
-            res = (float(w), float(h), float(d))
-        self._keep(tex)
-        if ch.sampler.filter == "mipmap":
-            tex.build_mipmaps()
-        self._textures[key] = (tex, res)
+        key = texture_key(ch)
+        if key not in self._textures:
+            tex, res = load_texture(self.ctx, ch)
+            self._textures[key] = (self._keep(tex), res)
 
     def _sampler(self, s: Any, cube_or_3d: bool) -> Any:
-        gl = self._gl
         key = (s.filter, s.wrap, cube_or_3d)
         if key not in self._samplers:
-            filt = {"nearest": (gl.NEAREST, gl.NEAREST), "linear": (gl.LINEAR, gl.LINEAR),
-                    "mipmap": (gl.LINEAR_MIPMAP_LINEAR, gl.LINEAR)}[s.filter]
-            rep = s.wrap == "repeat"
-            smp = self.ctx.sampler(filter=filt, repeat_x=rep, repeat_y=rep, repeat_z=rep)
-            if cube_or_3d and s.wrap == "clamp":
-                smp.repeat_z = False
-            self._samplers[key] = self._keep(smp)
+            self._samplers[key] = self._keep(make_sampler(self.ctx, s, cube_or_3d))
         return self._samplers[key]
 
     # -- frames ------------------------------------------------------------------------------
@@ -396,8 +337,7 @@ class Renderer(GLOwner):
                 tex = self.keyboard
                 res[i] = (256.0, 3.0, 1.0)
             else:
-                key = f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
-                tex, res[i] = self._textures[key]
+                tex, res[i] = self._textures[texture_key(ch)]
             tex.use(location=i)
             sampler = ch.sampler
             if ch.kind is InputKind.KEYBOARD:
@@ -441,7 +381,7 @@ class Renderer(GLOwner):
                 target.fbos[back].use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
-                _detach(self._unbound)
+                detach(self._unbound)
                 target.front = back
                 if target.mipmaps:
                     target.texture.build_mipmaps()
@@ -449,7 +389,7 @@ class Renderer(GLOwner):
                 self.fbo.use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
-                _detach(self._unbound)
+                detach(self._unbound)
         self.frame_index = inputs.frame + 1
 
     def _draw_cube(self, pg: _PassGL, inputs: FrameInputs, pctx: PassContext) -> None:
@@ -471,7 +411,7 @@ class Renderer(GLOwner):
             pg.vao.render(self._gl.TRIANGLE_STRIP)
             self._face_fbo.read_into(self._face_buf, components=4, dtype="f2")
             target.textures[back].write(face, self._face_buf)
-        _detach(self._unbound)
+        detach(self._unbound)
         target.front = back
         if target.mipmaps:
             target.texture.build_mipmaps()
@@ -515,6 +455,10 @@ class SoundRenderer(GLOwner):
             problem = check_entry_point(sound)
             if problem is not None:
                 raise CompileError([problem])
+            for i, ch in enumerate(sound.channels):
+                problem = sound_input_problem(ch) if ch is not None else None
+                if problem is not None:
+                    raise InputError(f"iChannel{i}: {problem}", path=sound.path)
             self.assembled = assemble(sound, shader.common, driver=True)
             self.program = self._keep(compile_program(self.ctx, self.assembled))
             quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
@@ -522,6 +466,17 @@ class SoundRenderer(GLOwner):
             self.vao = self._keep(self.ctx.vertex_array(self.program, [(self.vbo, "2f", "pos")]))
             self.tex = self._keep(self.ctx.texture((SOUND_BLOCK, SOUND_BLOCK), 4, dtype="f1"))
             self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.tex]))
+            # its textures, bound like any pass's, with iChannelResolution (iRenderSound)
+            self.bindings = []
+            res = [(0.0, 0.0, 0.0)] * 4
+            for i, ch in enumerate(sound.channels):
+                if ch is None:
+                    continue
+                tex, res[i] = load_texture(self.ctx, ch)
+                smp = make_sampler(self.ctx, ch.sampler, False)
+                self.bindings.append((i, self._keep(tex), self._keep(smp)))
+            self.resolutions = tuple(res)
+            self._unbound = unbound_texture(self.ctx)
         except BaseException:
             self.close()
             raise
@@ -529,12 +484,22 @@ class SoundRenderer(GLOwner):
     def block(self, index: int, inputs: FrameInputs) -> np.ndarray:
         """Block ``index`` as (512*512, 4) bytes: sample k of the block is texel (k % 512, k // 512)."""
         offset = index * SOUND_BLOCK * SOUND_BLOCK
-        pctx = PassContext(SOUND_BLOCK, SOUND_BLOCK, sample_offset=offset)
-        for name, value in values_for(PassKind.SOUND, inputs, pctx).items():
+        pctx = PassContext(SOUND_BLOCK, SOUND_BLOCK, self.resolutions, sample_offset=offset)
+        values = values_for(PassKind.SOUND, inputs, pctx)
+        y, mo, d, sec = values["iDate"]  # type: ignore[misc]
+        values["iDate"] = (y, mo, d, float(int(sec)))  # iRenderSound's iDate has no ms
+        for name, value in values.items():
             if name in self.program:
                 _write_uniform(self.program[name], name, value)
+        for i, tex, smp in self.bindings:
+            tex.use(location=i)
+            smp.use(location=i)
+        for i in range(4):
+            if f"iChannel{i}" in self.program:
+                self.program[f"iChannel{i}"].value = i
         self.fbo.use()
         self.ctx.viewport = (0, 0, SOUND_BLOCK, SOUND_BLOCK)
         self.vao.render(self._gl.TRIANGLE_STRIP)
+        detach(self._unbound)
         data = self.fbo.read(components=4, dtype="f1")
         return np.frombuffer(data, np.uint8).reshape(SOUND_BLOCK * SOUND_BLOCK, 4)

@@ -23,7 +23,8 @@ from typing import Any
 
 from shadertoy_cli.errors import InputError, OutputError
 from shadertoy_cli.manifest import MANIFEST_NAME, OFFLINE_MEDIA, Manifest, dump_manifest
-from shadertoy_cli.passes import PASS_FILES, ChannelInput, InputKind, PassKind, Sampler
+from shadertoy_cli.passes import (PASS_FILES, ChannelInput, InputKind, PassKind, Sampler,
+                                  sound_input_problem)
 from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, load_folder
 
 MAX_JSON_BYTES = 16 << 20
@@ -303,7 +304,12 @@ def parse_shader(shader: dict, origin: str) -> SiteShader:
                 raise c.fail(f"{iw}.channel", f"channel {ch} is already bound by "
                              f"{where}.inputs[{taken[ch]}]")
             taken[ch] = j
-            slots[ch] = _input(c, inp, iw, media, out.notes)
+            got = _input(c, inp, iw, media, out.notes)
+            problem = sound_input_problem(got) if name == "Sound" else None
+            if problem is not None:
+                out.notes.append(f"{iw}: left out: {problem}")
+                continue
+            slots[ch] = got
         if any(slots):
             out.channels[name] = tuple(slots)
     out.media = list(media.values())

@@ -39,6 +39,13 @@ SOUND_BLOCKS = 2
 #: Whole shaders that differ for a reason that is not ours, with the reason and a looser
 #: PSNR bound they must still meet.
 KNOWN: dict[str, tuple[str, float]] = {}
+#: Sound passes likewise: (reason, largest sample difference allowed).
+KNOWN_SOUND: dict[str, tuple[str, int]] = {
+    "shaders/sound": ("SwiftShader's sin() loses accuracy as its argument grows (the difference "
+                      "grows linearly with time: 4-6 in the first second, 47-58 at 11 s); our "
+                      "samples are within 1 of sin computed in float64 from the same float32 "
+                      "argument", 64),
+}
 #: only targets whose name contains this (compare.py --match)
 MATCH = ""
 
@@ -148,8 +155,11 @@ def compare_sound(wg, name: str, shader: Shader, blocks: int = SOUND_BLOCKS) -> 
     c.samples = len(ours)
     c.max_diff = int(d.max())
     c.differing = int(np.count_nonzero(d.max(axis=1)))
-    c.ok = c.max_diff <= MAX_SAMPLE_DIFF
-    if not c.ok:
+    bound = KNOWN_SOUND.get(name, ("", MAX_SAMPLE_DIFF))[1]
+    c.ok = c.max_diff <= bound
+    if name in KNOWN_SOUND:
+        c.note = ("known: " if c.ok else "WORSE THAN KNOWN: ") + KNOWN_SOUND[name][0]
+    elif not c.ok:
         c.note = "DISAGREES"
     return c
 

@@ -1,0 +1,93 @@
+"""Channel inputs as GL objects, uploaded and detached as the site's player does (piLibs.js
+CreateTextureFromImage / CreateTexture / DettachTextures): textures, cubemaps and volumes,
+their sampler objects, and the unbinding after every pass.
+
+Runs in the GL worker only (it needs a moderngl context).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from shadertoy_cli.media import textures as inputs_mod
+from shadertoy_cli.passes import ChannelInput, InputKind, Sampler
+
+GL_SRGB8_ALPHA8 = 0x8C43
+
+
+def texture_key(ch: ChannelInput) -> str:
+    """Inputs with the same key share one GL texture."""
+    return f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
+
+
+def load_texture(ctx: Any, ch: ChannelInput) -> tuple[Any, tuple[float, float, float]]:
+    """A texture, cubemap or volume input as a GL texture uploaded as the site uploads it,
+    and the iChannelResolution the site reports for it."""
+    if ch.kind is InputKind.TEXTURE:
+        a = inputs_mod.read_rgba(ch.source)
+        if ch.sampler.vflip:
+            a = a[::-1]  # the site's default: row 0 of the file is the top (v = 1)
+        h, w = a.shape[:2]
+        if a.dtype == np.uint8:
+            tex = ctx.texture((w, h), 4, np.ascontiguousarray(a).tobytes(),
+                              internal_format=GL_SRGB8_ALPHA8 if ch.sampler.srgb else None)
+        else:
+            tex = ctx.texture((w, h), 4, np.ascontiguousarray(a, np.float32).tobytes(),
+                              dtype="f4")
+        res = (float(w), float(h), 1.0)
+    elif ch.kind is InputKind.CUBEMAP:
+        faces = inputs_mod.cubemap_faces(ch.source)
+        n = faces[0].shape[0]
+        if ch.sampler.vflip:
+            # the site's upload (piLibs CreateTextureFromImage) flips every face and passes
+            # image 3 as +Y and image 2 as -Y: a flipped cube is turned upside down whole
+            faces = [f[::-1] for f in faces]
+            faces[2], faces[3] = faces[3], faces[2]
+        if faces[0].dtype == np.uint8:
+            tex = ctx.texture_cube((n, n), 4, b"".join(f.tobytes() for f in faces))
+        else:
+            tex = ctx.texture_cube((n, n), 4, b"".join(
+                np.ascontiguousarray(f, np.float32).tobytes() for f in faces), dtype="f4")
+        # the site leaves iChannelResolution and iChN.size at 0 for a stock cubemap (its
+        # Paint_Image sets no resolution for one; only Cube A reports its face size)
+        res = (0.0, 0.0, 0.0)
+    elif ch.kind is InputKind.VOLUME:
+        v = inputs_mod.read_volume(ch.source)
+        d, h, w, c = v.shape
+        tex = ctx.texture3d((w, h, d), c, v.tobytes(),
+                            dtype="f1" if v.dtype == np.uint8 else "f4")
+        res = (float(w), float(h), float(d))
+    else:
+        raise ValueError(f"not a file input: {ch.kind}")
+    if ch.sampler.filter == "mipmap":
+        tex.build_mipmaps()
+    return tex, res
+
+
+def make_sampler(ctx: Any, s: Sampler, cube_or_3d: bool) -> Any:
+    """A sampler object with an input's filter and wrap."""
+    import moderngl as gl
+
+    filt = {"nearest": (gl.NEAREST, gl.NEAREST), "linear": (gl.LINEAR, gl.LINEAR),
+            "mipmap": (gl.LINEAR_MIPMAP_LINEAR, gl.LINEAR)}[s.filter]
+    rep = s.wrap == "repeat"
+    smp = ctx.sampler(filter=filt, repeat_x=rep, repeat_y=rep, repeat_z=rep)
+    if cube_or_3d and s.wrap == "clamp":
+        smp.repeat_z = False
+    return smp
+
+
+def unbound_texture(ctx: Any) -> Any:
+    """GL's texture name 0 as a moderngl texture: binding it detaches a unit's 2D texture."""
+    return ctx.external_texture(0, (1, 1), 4, 0, "f1")
+
+
+def detach(unbound: Any) -> None:
+    """Detach the 2D texture of units 0-3, as the site does after every pass (piLibs
+    DettachTextures): a channel the next pass does not bind then reads (0, 0, 0, 1), never a
+    texture an earlier pass bound there. (samplerCube and sampler3D channels are bound
+    whenever they are declared, so their targets need no detaching.)"""
+    for unit in range(4):
+        unbound.use(location=unit)
