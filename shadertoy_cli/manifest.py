@@ -3,6 +3,7 @@
 Example::
 
     name = "Game of life"            # optional metadata
+    order = ["Buffer B", "Buffer A"]  # the buffers' draw order (default A, B, C, D)
     [image]
     iChannel0 = { pass = "Buffer A", filter = "nearest" }
     [buffer_a]
@@ -15,7 +16,9 @@ Example::
     keys = [[10, 37, true], [20, 37, false]]                                  # frame, keyCode, down
 
 Section names are the pass files' stems (``image``, ``buffer_a`` ... ``buffer_d``, ``cube_a``,
-``sound``). Each channel names exactly one source: ``pass`` (a buffer or "Cube A"),
+``sound``). ``order`` is the order the site's JSON lists the buffer passes in, which is the
+order the site draws them each frame; buffers it leaves out follow in A-D order. Each channel
+names exactly one source: ``pass`` (a buffer or "Cube A"),
 ``texture``, ``cubemap``, ``volume`` (file paths relative to the folder, never outside it),
 ``keyboard = true``, or ``media = "webcam|mic|music|musicstream|video|soundcloud"`` (inputs that
 cannot exist offline; ``still = "file.png"`` binds an image in their place).
@@ -44,7 +47,9 @@ BUFFER_PASSES = ("Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A")
 OFFLINE_MEDIA = ("webcam", "mic", "music", "musicstream", "video", "soundcloud")
 _SOURCE_KEYS = ("pass", "texture", "cubemap", "volume", "keyboard", "media")
 _SAMPLER_KEYS = ("filter", "wrap", "vflip", "srgb")
-_TOP_KEYS = {"name", "description", "author", "id", "tags", "script"} | set(SECTION_TO_PASS)
+_TOP_KEYS = {"name", "description", "author", "id", "tags", "script", "order"} | set(
+    SECTION_TO_PASS)
+BUFFER_NAMES = ("Buffer A", "Buffer B", "Buffer C", "Buffer D")
 
 
 @dataclass(frozen=True)
@@ -68,6 +73,8 @@ class Manifest:
     mouse: list[MouseEvent] = field(default_factory=list)
     keys: list[KeyEvent] = field(default_factory=list)
     meta: dict[str, Any] = field(default_factory=dict)
+    #: the buffers' draw order, as the site's JSON lists them ("Buffer B", "Buffer A"); () = A-D
+    order: tuple[str, ...] = ()
 
 
 def _line_of(text: str, needle: str) -> int | None:
@@ -192,6 +199,8 @@ def parse_manifest(text: str, path: Path, folder: Path) -> Manifest:
             man.channels[SECTION_TO_PASS[key]] = tuple(slots)
         elif key == "script":
             man.mouse, man.keys = _script(r, value)
+        elif key == "order":
+            man.order = _order(r, value, path, text)
         else:
             man.meta[key] = value
     return man
@@ -216,6 +225,18 @@ def _script(r: _Reader, value: Any) -> tuple[list[MouseEvent], list[KeyEvent]]:
                          r"^\s*keys\s*=")
         keys.append(KeyEvent(*ev))
     return sorted(mouse, key=lambda e: e.frame), sorted(keys, key=lambda e: e.frame)
+
+
+def _order(r: _Reader, value: Any, path: Path, text: str) -> tuple[str, ...]:
+    ok = isinstance(value, list) and all(isinstance(v, str) for v in value)
+    if ok:
+        names = [SECTION_TO_PASS.get(v, v) for v in value]  # "buffer_b" or "Buffer B"
+        ok = all(n in BUFFER_NAMES for n in names) and len(set(names)) == len(names)
+    if not ok:
+        raise InputError("order must list buffer passes, each once, in the order the site "
+                         "draws them, like order = [\"Buffer B\", \"Buffer A\"]",
+                         path=str(path), line=_line_of(text, r"^\s*order\s*="))
+    return tuple(names)
 
 
 def load_manifest(folder: Path) -> Manifest | None:
@@ -266,6 +287,8 @@ def dump_manifest(man: Manifest, folder: Path) -> str:
     lines = []
     for k, v in man.meta.items():
         lines.append(f"{k} = {_toml_value(v)}")
+    if tuple(man.order) != tuple(sorted(man.order)):  # A-D is the default
+        lines.append(f"order = {_toml_value(list(man.order))}")
     for pass_name, slots in man.channels.items():
         if not any(slots):
             continue

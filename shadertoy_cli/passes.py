@@ -36,8 +36,18 @@ PASS_FILES: dict[str, tuple[PassKind, str]] = {
     "Image": (PassKind.IMAGE, "image.glsl"),
     "Sound": (PassKind.SOUND, "sound.glsl"),
 }
-#: The site's render order each frame.
+#: The site's render order each frame when nothing says otherwise. The site draws Sound first
+#: (once), then the buffers in the order its JSON lists them, then Cube A, then Image; a
+#: shader folder gives the buffers' order in shadertoy.toml (``order``).
 RENDER_ORDER = ("Sound", "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A", "Image")
+BUFFER_NAMES = ("Buffer A", "Buffer B", "Buffer C", "Buffer D")
+
+
+def render_order(buffer_order: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """RENDER_ORDER with the buffers in ``buffer_order`` first, in that order, then any other
+    buffer in A-D order."""
+    buffers = tuple(buffer_order) + tuple(b for b in BUFFER_NAMES if b not in buffer_order)
+    return ("Sound",) + buffers + ("Cube A", "Image")
 
 
 class InputKind(enum.Enum):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from shadertoy_cli.errors import InputError, ShaderNotFound
 from shadertoy_cli.manifest import Manifest, load_manifest
-from shadertoy_cli.passes import PASS_FILES, RENDER_ORDER, Pass, PassKind
+from shadertoy_cli.passes import PASS_FILES, Pass, PassKind, render_order
 
 #: A shader file larger than this is refused (the site's editor would choke long before).
 MAX_SOURCE_BYTES = 1 << 20
@@ -39,9 +39,14 @@ class Shader:
     def common(self) -> Pass | None:
         return self.passes.get("Common")
 
+    @property
+    def buffer_order(self) -> tuple[str, ...]:
+        """The buffers' draw order the shader gives (shadertoy.toml's ``order``), or ()."""
+        return tuple(self.manifest.order) if self.manifest is not None else ()
+
     def in_render_order(self) -> list[Pass]:
         """Passes that draw, in the order the site draws them each frame."""
-        return [self.passes[n] for n in RENDER_ORDER if n in self.passes]
+        return [self.passes[n] for n in render_order(self.buffer_order) if n in self.passes]
 
 
 def read_source(path: Path) -> str:
@@ -82,6 +87,11 @@ def load_folder(folder: Path) -> Shader:
             channels = manifest.channels.get(name, (None,) * 4) if manifest else (None,) * 4
             passes[name] = Pass(name, kind, read_source(f), str(f), channels)
     if manifest:
+        for name in manifest.order:
+            if name not in passes:
+                toml = folder / "shadertoy.toml"
+                raise InputError(f"order names {name}, but there is no {PASS_FILES[name][1]}",
+                                 path=str(toml), line=_order_line(toml))
         for name in manifest.channels:
             if name not in passes:
                 raise InputError(f"{folder / 'shadertoy.toml'}: error: binds channels of "
@@ -97,6 +107,15 @@ def load_folder(folder: Path) -> Shader:
     if title is None and manifest:
         title = manifest.meta.get("name")
     return Shader(passes, str(folder), title, manifest)
+
+
+def _order_line(toml: Path) -> int | None:
+    import re
+
+    for i, line in enumerate(toml.read_text(encoding="utf-8").splitlines(), 1):
+        if re.match(r"\s*order\s*=", line):
+            return i
+    return None
 
 
 def load_shader(spec: str | Path) -> Shader:

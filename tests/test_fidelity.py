@@ -189,3 +189,53 @@ def test_the_sound_pass_refuses_what_the_site_never_binds_there(tmp_path, bindin
         load_shader(d)
     assert e.value.line == 3 and e.value.path == str(d / "shadertoy.toml")
     assert e.value.message.startswith(f"the Sound pass cannot read {what}: the site renders")
+
+
+# --- 5. buffer draw order ---------------------------------------------------------------------
+
+ORDER = {
+    "buffer_a.glsl": "void mainImage(out vec4 c, in vec2 f) { c = vec4(float(iFrame)); }",
+    "buffer_b.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                     "{ c = vec4(float(iFrame) - texelFetch(iChannel0, ivec2(f), 0).x); }",
+    "image.glsl": "void mainImage(out vec4 c, in vec2 f) { c = texelFetch(iChannel0, ivec2(f), 0); }",
+}
+ORDER_TOML = ('[buffer_b]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n'
+              '[image]\niChannel0 = { pass = "Buffer B", filter = "nearest" }\n')
+
+
+@pytest.mark.parametrize("order, lag", [("", 0.0), ('order = ["Buffer B", "Buffer A"]\n', 1.0),
+                                        ('order = ["buffer_a", "buffer_b"]\n', 0.0)])
+def test_buffers_draw_in_the_order_the_shader_lists_them(tmp_path, order, lag):
+    # WebGL2 (tools/webgl/multipass/buffer_order): the site draws the buffers in its JSON's
+    # order; B drawn before A sees last frame's A
+    d = folder(tmp_path, dict(ORDER, **{"shadertoy.toml": order + ORDER_TOML}))
+    assert frame_of(d, 5, (1, 1))[0, 0, 0] == lag
+
+
+def test_buffer_order_survives_import_and_export(tmp_path):
+    from shadertoy_cli.site.json_io import export_folder, import_json, shader_to_json
+
+    d = folder(tmp_path, dict(ORDER, **{"shadertoy.toml": 'order = ["Buffer B", "Buffer A"]\n'
+                                                          + ORDER_TOML}))
+    names = [p["name"] for p in shader_to_json(load_shader(d))["Shader"]["renderpass"]]
+    assert names == ["Image", "Buffer B", "Buffer A"]
+    export_folder(d, tmp_path / "s.json")
+    back = import_json(tmp_path / "s.json", tmp_path / "back").folder
+    assert load_shader(back).buffer_order == ("Buffer B", "Buffer A")
+    assert 'order = ["Buffer B", "Buffer A"]' in (back / "shadertoy.toml").read_text()
+    # A-D is the default and is not written
+    d2 = folder(tmp_path, dict(ORDER, **{"shadertoy.toml": ORDER_TOML}), "plain")
+    export_folder(d2, tmp_path / "p.json")
+    plain = import_json(tmp_path / "p.json", tmp_path / "plain2").folder
+    assert "order" not in (plain / "shadertoy.toml").read_text()
+
+
+@pytest.mark.parametrize("order", ['order = ["Buffer E"]', 'order = ["Buffer A", "Buffer A"]',
+                                   'order = "Buffer A"', 'order = ["Buffer C"]'])
+def test_a_bad_order_is_refused_at_its_line(tmp_path, order):
+    from shadertoy_cli import errors
+
+    d = folder(tmp_path, dict(ORDER, **{"shadertoy.toml": 'name = "x"\n' + order + "\n"}))
+    with pytest.raises(errors.InputError) as e:
+        load_shader(d)
+    assert (e.value.path, e.value.line) == (str(d / "shadertoy.toml"), 2)

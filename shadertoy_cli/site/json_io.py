@@ -24,7 +24,7 @@ from typing import Any
 from shadertoy_cli.errors import InputError, OutputError
 from shadertoy_cli.manifest import MANIFEST_NAME, OFFLINE_MEDIA, Manifest, dump_manifest
 from shadertoy_cli.passes import (PASS_FILES, ChannelInput, InputKind, PassKind, Sampler,
-                                  sound_input_problem)
+                                  render_order, sound_input_problem)
 from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, load_folder
 
 MAX_JSON_BYTES = 16 << 20
@@ -51,7 +51,8 @@ _PASS_TYPES = {"image": PassKind.IMAGE, "buffer": PassKind.BUFFER, "common": Pas
                "sound": PassKind.SOUND, "cubemap": PassKind.CUBEMAP}
 _CTYPES = ("texture", "cubemap", "volume", "buffer", "keyboard") + OFFLINE_MEDIA
 #: renderpass order of an export: the site lists Image first (it is pass 0 of every shader),
-#: then the tabs in the order they were added; we use the order of the site's tab menu.
+#: then the tabs in the order they were added; we use the order of the site's tab menu, with
+#: the buffers in the shader's draw order (the site draws them in the order listed).
 EXPORT_ORDER = ("Image", "Common", "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A",
                 "Sound")
 _CONTROL_RE = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
@@ -75,6 +76,8 @@ class SiteShader:
     channels: dict[str, tuple[ChannelInput | None, ...]] = field(default_factory=dict)
     media: list[MediaRef] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    #: the buffers in the order the JSON lists them: the order the site draws them
+    order: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -279,6 +282,8 @@ def parse_shader(shader: dict, origin: str) -> SiteShader:
             raise c.fail(f"{where}.code", f"is empty ({name} pass)")
         out.code[name] = code
         pending.append((name, i, rp))
+        if name in BUFFERS:
+            out.order += (name,)
     if "Image" not in out.code and "Sound" not in out.code:
         raise c.fail("renderpass", "has no Image pass")
     media: dict[str, MediaRef] = {}
@@ -507,7 +512,7 @@ def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
             target = tmp / rel
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(src, target)
-        man = Manifest(channels=dict(site.channels), meta=dict(site.meta))
+        man = Manifest(channels=dict(site.channels), meta=dict(site.meta), order=site.order)
         (tmp / MANIFEST_NAME).write_text(dump_manifest(man, tmp), encoding="utf-8")
         load_folder(tmp)  # what we wrote must load (guards the manifest writer too)
         if dest.is_dir() and any(dest.iterdir()):
@@ -597,7 +602,8 @@ def shader_to_json(shader: Shader, fallback_name: str = "") -> dict[str, Any]:
         else [],
     }
     passes = []
-    for name in EXPORT_ORDER:
+    buffers = render_order(shader.buffer_order)[1:5]
+    for name in EXPORT_ORDER[:2] + buffers + EXPORT_ORDER[6:]:
         p = shader.passes.get(name)
         if p is None:
             continue
