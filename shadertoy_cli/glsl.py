@@ -133,8 +133,11 @@ class Insertion:
 
 
 class _ZeroInit:
-    def __init__(self, code: str):
+    def __init__(self, code: str, values: bool = True):
         self.code = code
+        #: add zero values (False: only the rewrites Mesa needs to compile what ANGLE does)
+        self.values = values
+        self.anon = 0
         self.toks = tokenize(code)
         self.structs: dict[str, list[_Field]] = {}
         self.int_consts: dict[str, int] = {}
@@ -211,7 +214,7 @@ class _ZeroInit:
                     last_statement = ""
                 depth += 1
                 stmt_start = True
-                if pending_out_params:
+                if pending_out_params and self.values:
                     for name, arr, ty in pending_out_params:
                         z = self.zero(ty, arr)
                         if z is not None:
@@ -223,7 +226,8 @@ class _ZeroInit:
                 if depth == 0 and body_return is not None:
                     # ANGLE adds a default return to a non-void function whose body does not
                     # end in one, so it returns zero in WebGL instead of garbage
-                    z = self.zero(body_return) if last_statement != "return" else None
+                    z = self.zero(body_return) if last_statement != "return" and \
+                        self.values else None
                     if z is not None:
                         self.insertions.append(Insertion(t.start, f"return {z}; ", t.line))
                     body_return = None
@@ -269,13 +273,27 @@ class _ZeroInit:
             if toks[j].text in _SKIP_QUALIFIERS:
                 skip = True
             if toks[j].text == "layout":
-                return None
+                if j + 1 >= n or toks[j + 1].text != "(":
+                    return None
+                j = self.skip_initializer(j + 2)  # to the layout's ')'
             j += 1
         if j >= n:
             return None
         t = toks[j]
         if t.text == "struct":
-            return self.parse_struct(j)
+            return self.parse_struct(j, skip, depth, pending)
+        if skip and t.kind == "ident" and j + 1 < n and toks[j + 1].text == "{":
+            # an interface block (`uniform Block { ... } name;`): its members take no values
+            k = j + 1
+            level = 0
+            while k < n:
+                level += {"{": 1, "}": -1}.get(toks[k].text, 0)
+                if level == 0:
+                    break
+                k += 1
+            while k < n and toks[k].text != ";":
+                k += 1
+            return k + 1
         if t.text == "void" and depth == 0 and j + 2 < n and toks[j + 2].text == "(":
             self.collect_out_params(j + 2, pending)
             return None
@@ -302,7 +320,7 @@ class _ZeroInit:
                 j = self.skip_initializer(j + 1)
                 if skip and toks[i].text == "const" and array is None and type_name == "int":
                     self.note_int_const(name_at)
-            elif not skip:
+            elif not skip and self.values:
                 z = self.zero(type_name, array)
                 if z is not None:
                     self.insert_after(last, f" = {z}")
@@ -340,14 +358,23 @@ class _ZeroInit:
             j += 1
         return j
 
-    def parse_struct(self, j: int) -> int | None:
+    def parse_struct(self, j: int, skip: bool = False, depth: int = 0,
+                     pending: list | None = None) -> int | None:
+        """``struct [S] { fields } [declarators | f(...)]`` starting at token ``j``."""
         toks = self.toks
         n = len(toks)
-        if j + 2 >= n or toks[j + 1].kind != "ident" or toks[j + 2].text != "{":
+        anonymous = j + 1 < n and toks[j + 1].text == "{"
+        if anonymous:
+            name = f"_st_anon{self.anon}"
+            self.anon += 1
+            brace = j + 1
+        elif j + 2 < n and toks[j + 1].kind == "ident" and toks[j + 2].text == "{":
+            name = toks[j + 1].text
+            brace = j + 2
+        else:
             return None
-        name = toks[j + 1].text
         fields: list[_Field] = []
-        k = j + 3
+        k = brace + 1
         while k < n and toks[k].text != "}":
             while k < n and toks[k].text in _QUALIFIERS:
                 k += 1
@@ -365,8 +392,41 @@ class _ZeroInit:
                 k += 1
             else:
                 return None
+        if k >= n:
+            return None
         self.structs[name] = fields
-        # `struct S {...};` -- declarators after the brace are left alone
+        close = toks[k]
+        k += 1
+        named = False
+
+        def give_name() -> None:  # an anonymous struct gets a name where one is needed
+            nonlocal named
+            if anonymous and not named:
+                self.insert_after(toks[j], f" {name}")
+                named = True
+
+        if k + 1 < n and toks[k].kind == "ident" and toks[k + 1].text == "(":
+            # `struct R {...} f(...)`: a function returning the struct it defines; ANGLE
+            # accepts it, Mesa does not: define the struct on its own, then `R f(...)`
+            give_name()
+            self.insert_after(close, f"; {name}")
+            if depth == 0 and pending is not None:
+                self.collect_out_params(k + 1, pending)
+                self.pending_return = name
+            return k + 1
+        # declarators after the brace: zero-initialised like any variable (ANGLE does)
+        while k < n and toks[k].kind == "ident":
+            k += 1
+            k, array = self.skip_brackets(k)
+            if k < n and toks[k].text == "=":
+                k = self.skip_initializer(k + 1)
+            elif not skip and self.values:
+                z = self.zero(name, array)
+                if z is not None:
+                    give_name()
+                    self.insert_after(toks[k - 1], f" = {z}")
+            if k < n and toks[k].text == ",":
+                k += 1
         while k < n and toks[k].text != ";":
             k += 1
         return k + 1
@@ -414,19 +474,32 @@ class _ZeroInit:
                 pending.append((rest[1], array, rest[0]))
 
 
+def zero_init_insertions(code: str, values: bool = True) -> list[Insertion]:
+    """The insertions that zero every uninitialised variable we can type (``values``), and
+    those Mesa needs to compile what ANGLE accepts (always): names for unnamed parameters,
+    a struct defined in a function's return type split from the function."""
+    return _ZeroInit(code, values).run()
+
+
+def apply_insertions(code: str, insertions: list[Insertion]) -> tuple[str, list[Insertion]]:
+    """``code`` with ``insertions`` made, and them sorted by offset (equal offsets keep their
+    order in the list)."""
+    if not insertions:
+        return code, []
+    ordered = sorted(insertions, key=lambda x: x.offset)
+    out = []
+    prev = 0
+    for ins in ordered:
+        out.append(code[prev : ins.offset])
+        out.append(ins.text)
+        prev = ins.offset
+    out.append(code[prev:])
+    return "".join(out), ordered
+
+
 def zero_init(code: str) -> tuple[str, list[Insertion]]:
     """``code`` with zero initialisers added to every uninitialised variable we can type.
 
     Returns the new code and the insertions made (for column mapping). Never changes the number
     of lines."""
-    insertions = _ZeroInit(code).run()
-    if not insertions:
-        return code, []
-    out = []
-    prev = 0
-    for ins in sorted(insertions, key=lambda x: x.offset):
-        out.append(code[prev : ins.offset])
-        out.append(ins.text)
-        prev = ins.offset
-    out.append(code[prev:])
-    return "".join(out), sorted(insertions, key=lambda x: x.offset)
+    return apply_insertions(code, zero_init_insertions(code))

@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from shadertoy_cli import driver as driver_mod
 from shadertoy_cli import glsl
 from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.passes import ENTRY_POINTS, Pass, PassKind
@@ -237,9 +238,13 @@ def assemble(
     for src in sources:
         code = src.code
         insertions: tuple[glsl.Insertion, ...] = ()
-        if zero_init:
-            code, ins = glsl.zero_init(code)
-            insertions = tuple(ins)
+        if zero_init or driver:
+            ins = driver_mod.rename_insertions(code) if driver else []
+            ins += glsl.zero_init_insertions(code, values=zero_init)
+            if driver:
+                ins += driver_mod.clamp_insertions(code)
+            code, made = glsl.apply_insertions(code, ins)
+            insertions = tuple(made)
         text = code if code.endswith("\n") else code + "\n"
         segments.append(Segment(line, _line_count(src.code), src.path, insertions, src.code))
         parts.append(text)

@@ -239,3 +239,84 @@ def test_a_bad_order_is_refused_at_its_line(tmp_path, order):
     with pytest.raises(errors.InputError) as e:
         load_shader(d)
     assert (e.value.path, e.value.line) == (str(d / "shadertoy.toml"), 2)
+
+
+# --- 8. zero-initialisation of structs ---------------------------------------------------------
+
+def test_struct_declared_with_its_variable_is_zeroed_local_and_global():
+    # WebGL2 (probe zero_struct_decl): ANGLE zeroes `struct S {...} s;` like any variable
+    sh = image("""
+        struct S { float a; vec2 b[2]; } s, t[2];
+        s.a += 1.0; s.b[1] += 0.5; t[1].a += 0.25;
+        g.b.y += 0.125;
+        c = vec4(s.a, s.b[1].x + t[0].a, t[1].a + g.a, g.b.y);""")
+    code = "struct G { float a; vec3 b; } g;\n" + sh.image.code
+    from shadertoy_cli.shader import Shader
+
+    a = render_frame(Shader.from_code(code, "s.glsl"), (1, 1), float_output=True)[0, 0]
+    assert tuple(a[:3]) == (1.0, 0.5, 0.25)
+
+
+def test_anonymous_struct_and_interface_block_members_take_no_initialiser():
+    # WebGL2 (probes zero_struct_anon, zero_uniform_block) compiles these; the rewrite made
+    # `struct { float a = 0.0; } s;` and `uniform P { float k = 0.0; };`, syntax errors
+    from shadertoy_cli.shader import Shader
+
+    code = ("uniform Params { float gain; vec2 offset; } params;\n"
+            "layout(std140) uniform More { float k; };\n"
+            "void mainImage(out vec4 c, in vec2 f) {\n"
+            "    struct { float a; vec3 b; } s;\n"
+            "    s.b.x += 0.5;\n"
+            "    c = vec4(s.a, s.b.x, s.b.z, 1.0) + 0.0 * vec4(params.gain + k);\n}\n")
+    a = render_frame(Shader.from_code(code, "s.glsl"), (1, 1), float_output=True)[0, 0]
+    assert tuple(a[:3]) == (0.0, 0.5, 0.0)
+
+
+# --- 9. out-of-range dynamic indices -----------------------------------------------------------
+
+def test_out_of_range_dynamic_indices_are_clamped_as_angle_does():
+    # measured in WebGL2 (probe index_clamp), i = -2 .. 5 across the row
+    rows = render_frame(image("""
+        int i = int(f.x) - 2;
+        int row = int(f.y);
+        float a[4] = float[4](10.0, 20.0, 30.0, 40.0);
+        mat3 m = mat3(1, 2, 3, 4, 5, 6, 7, 8, 9);
+        struct S { float x[3]; } s;
+        s.x = float[3](7.0, 8.0, 9.0);
+        float r = 0.0;
+        if (row == 0) r = a[i];
+        else if (row == 1) r = m[i].y;
+        else if (row == 2) r = m[1][i];
+        else if (row == 3) r = s.x[i];
+        else { float b[4] = a; b[i] = 99.0; r = b[0] + b[3] * 1000.0; }
+        c = vec4(r);"""), (8, 5), float_output=True)[::-1, :, 0]
+    assert rows.tolist() == [
+        [10, 10, 10, 20, 30, 40, 40, 40],
+        [2, 2, 2, 5, 8, 8, 8, 8],
+        [4, 4, 4, 5, 6, 6, 6, 6],
+        [7, 7, 7, 8, 9, 9, 9, 9],
+        [40099, 40099, 40099, 40010, 40010, 99010, 99010, 99010]]
+
+
+# --- 12. what Mesa refuses and WebGL2 accepts ---------------------------------------------------
+
+def test_names_mesa_refuses_render_as_in_webgl():
+    # WebGL2 (probe kw_packed) accepts `packed`, `dmat3` and `atomicAdd` as names
+    from shadertoy_cli.shader import Shader
+
+    code = ("float packed = 0.25;\nfloat atomicAdd(float a, float b) { return a + b; }\n"
+            "void mainImage(out vec4 c, in vec2 f) {\n"
+            "    vec2 dmat3 = vec2(0.5);\n    c = vec4(atomicAdd(dmat3.x, packed), packed, 0, 1);\n}\n")
+    a = render_frame(Shader.from_code(code, "s.glsl"), (1, 1), float_output=True)[0, 0]
+    assert tuple(a[:2]) == (0.75, 0.25)
+
+
+def test_a_function_returning_the_struct_it_defines_renders():
+    # WebGL2 (probe struct_return) accepts `struct R {...} f() {...}`; Mesa refused it
+    from shadertoy_cli.shader import Shader
+
+    code = ("struct R { float x; vec2 y; } make(float v) { R r; r.x = v; r.y = vec2(2.0 * v); "
+            "return r; }\nvoid mainImage(out vec4 c, in vec2 f) { R r = make(0.25); "
+            "c = vec4(r.x, r.y, 1.0); }\n")
+    a = render_frame(Shader.from_code(code, "s.glsl"), (1, 1), float_output=True)[0, 0]
+    assert tuple(a[:3]) == (0.25, 0.5, 0.5)

@@ -237,8 +237,9 @@ def part_zero(wg: WebGL, size, out: Path) -> list[Cmp]:
 
 # --- (d) probes that WebGL2 compiles, rendered ---------------------------------------------
 
-#: compile-only probes: ANGLE zero-fills the 64 KiB array for every pixel (~40 s in SwiftShader)
-SKIP_RENDER = {"local_array_limit_ok"}
+#: compile-only probes: ANGLE zero-fills the 64 KiB array for every pixel (~40 s in
+#: SwiftShader); a uniform block with no buffer bound cannot be drawn in WebGL2
+SKIP_RENDER = {"local_array_limit_ok", "zero_uniform_block"}
 
 
 def part_probes(wg: WebGL, out: Path, size=(64, 36)) -> list[Cmp]:
