@@ -74,7 +74,13 @@ def read_source(path: Path) -> str:
                          ) from None
     if not text.strip():
         raise InputError(f"{path}: error: empty shader file")
-    return text.replace("\r\n", "\n")
+    return normalise_newlines(text)
+
+
+def normalise_newlines(text: str) -> str:
+    """CRLF and a lone CR as LF: ANGLE (and glslang) count a CR as a line end, so a file with
+    CR-only line endings has as many lines there as LFs would give it."""
+    return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
 def load_folder(folder: Path) -> Shader:

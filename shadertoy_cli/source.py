@@ -7,6 +7,7 @@ Pure: strings in, strings out; never imports moderngl. The renderer and the lint
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 
@@ -236,6 +237,9 @@ def assemble(
         sources.append(common)
     sources.append(pass_)
     for src in sources:
+        if "\r" in src.code:  # ANGLE counts a CR as a line end (code not read from a file)
+            src = dataclasses.replace(src, code=src.code.replace("\r\n", "\n").replace(
+                "\r", "\n"))
         code = src.code
         insertions: tuple[glsl.Insertion, ...] = ()
         if zero_init or driver:

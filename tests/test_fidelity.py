@@ -320,3 +320,35 @@ def test_a_function_returning_the_struct_it_defines_renders():
             "c = vec4(r.x, r.y, 1.0); }\n")
     a = render_frame(Shader.from_code(code, "s.glsl"), (1, 1), float_output=True)[0, 0]
     assert tuple(a[:3]) == (0.25, 0.5, 0.5)
+
+
+# --- 10. line endings ----------------------------------------------------------------------------
+
+def test_cr_only_line_endings_render(tmp_path):
+    # WebGL2 (probe cr_only) compiles a file whose lines end in CR alone
+    p = tmp_path / "cr.glsl"
+    p.write_bytes(b"// a comment\rvoid mainImage(out vec4 c, in vec2 f)\r{\r    c = vec4(0.25);\r}\r")
+    a = render_frame(load_shader(p), (1, 1), float_output=True)[0, 0]
+    assert a[0] == 0.25
+
+
+def test_a_lone_cr_ends_a_line_for_line_numbers(tmp_path):
+    # WebGL2 (probe lone_cr) reports the error after a lone CR on line 5
+    from click.testing import CliRunner
+
+    from shadertoy_cli.cli import cli
+
+    p = tmp_path / "cr.glsl"
+    p.write_bytes(b"// x\nvoid mainImage(out vec4 c, in vec2 f)\n{\n    c = vec4(1.0);\r"
+                  b"    float x = 1;\n}\n")
+    r = CliRunner().invoke(cli, ["lint", str(p)])
+    assert r.exit_code == 1 and f"{p}:5:" in r.output, r.output
+    r = CliRunner().invoke(cli, ["render", str(p), "-o", str(tmp_path / "x.png")])
+    assert r.exit_code == 1 and f"{p}:5:" in r.output, r.output
+    code = (b"void mainImage(out vec4 c, in vec2 f)\r{\r    c = vec4(1.0);\r    float x = 1;\r}\r")
+    from shadertoy_cli import errors
+    from shadertoy_cli.shader import Shader
+
+    with pytest.raises(errors.CompileError) as e:  # code given as a string, not read from a file
+        render_frame(Shader.from_code(code.decode(), "s.glsl"), (1, 1))
+    assert e.value.line == 4

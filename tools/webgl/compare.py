@@ -129,11 +129,27 @@ def save_side_by_side(path: Path, ours: np.ndarray, webgl: np.ndarray) -> None:
     Image.fromarray(img[..., :3]).save(path)
 
 
+def site_source(asm: Assembled) -> str:
+    """The assembled source as the site would send it: the user's file with its own line
+    endings (read_source and assemble make CR and CRLF into LF; ANGLE must see the original
+    to show that it counts lines the same way)."""
+    seg = asm.segments[-1]
+    p = Path(seg.path)
+    if not p.is_file():
+        return asm.source
+    raw = p.read_bytes().decode("utf-8")
+    if "\r" not in raw:
+        return asm.source
+    lines = asm.source.split("\n")
+    head = "\n".join(lines[:seg.first_line - 1]) + "\n"
+    return head + raw + ("" if raw.endswith(("\n", "\r")) else "\n")
+
+
 def webgl_render(wg: WebGL, shader: Shader, size: tuple[int, int], inputs: FrameInputs):
     w, h = size
     asm = assemble(shader.image, shader.common, zero_init=False)  # ANGLE zero-inits by itself
     t0 = time.perf_counter()
-    r = wg.run(asm.source, w, h, uniforms_js(inputs, w, h, PassKind.IMAGE), timeout=300)
+    r = wg.run(site_source(asm), w, h, uniforms_js(inputs, w, h, PassKind.IMAGE), timeout=300)
     ms = (time.perf_counter() - t0) * 1000
     if not (r.compile_ok and r.link_ok) or r.pixels is None:
         raise RuntimeError(f"WebGL2 failed: {r.compile_log or r.link_log or r.gl_error}")
@@ -251,7 +267,7 @@ def part_probes(wg: WebGL, out: Path, size=(64, 36)) -> list[Cmp]:
         if passes.MATCH not in f.stem:
             continue
         sh = Shader.from_code(read_source(f), str(f))
-        r = wg.compile_only(assemble(sh.image, None, zero_init=False).source)
+        r = wg.compile_only(site_source(assemble(sh.image, None, zero_init=False)))
         if not (r.compile_ok and r.link_ok) or f.stem in SKIP_RENDER:
             continue  # the site rejects it: part (c)'s business
         try:
@@ -375,7 +391,7 @@ def part_lint(wg: WebGL) -> list[Verdict]:
             continue
         order = {rel(p.path): i for i, p in enumerate(target.passes.values())}
         for u in lint._units(0, target):
-            r = wg.compile_only(u.assembled.source)
+            r = wg.compile_only(site_source(u.assembled))
             for sev, place, msg in angle_diags(u.assembled, u.pass_.path, r.compile_log):
                 item = (place[0], place[1], msg)
                 (v.webgl_errors if sev == "ERROR" else v.webgl_warnings).append(item)

@@ -1,0 +1,1 @@
+// CR-only line endings (an old Mac editor): ANGLE counts each CR as a line end.// With CRs not counted this comment would swallow the whole file.void mainImage(out vec4 fragColor, in vec2 fragCoord){    fragColor = vec4(fragCoord / iResolution.xy, 0.5, 1.0);}
