@@ -93,6 +93,60 @@ def strip_comments(code: str) -> str:
     return re.sub(r"//[^\n]*|/\*.*?(?:\*/|\Z)", blank, code, flags=re.DOTALL)
 
 
+_DEFINE_RE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+([A-Za-z_]\w*)(?![\w(])[ \t]*(.*)$", re.M)
+_WORD_RE = re.compile(r"[A-Za-z_]\w*")
+
+
+def object_macros(code: str) -> dict[str, str]:
+    """The object-like macros ``code`` defines (``#define NAME replacement``), last one wins."""
+    return {m.group(1): m.group(2).strip() for m in _DEFINE_RE.finditer(code)}
+
+
+def expand_object_macros(code: str, macros: dict[str, str] | None = None
+                         ) -> tuple[str, list[int]]:
+    """``code`` outside its directive lines with object-like macros expanded as the
+    preprocessor would (a macro is not expanded again inside its own expansion), and for each
+    character of the result the offset in ``code`` it comes from (a replacement's characters
+    come from the name it replaced). Function-like macros are left alone."""
+    macros = object_macros(code) if macros is None else macros
+    origin = list(range(len(code)))
+    if not macros:
+        return code, origin
+
+    def expand(text: str, where: list[int], active: frozenset[str]) -> tuple[str, list[int]]:
+        out: list[str] = []
+        pos_out: list[int] = []
+        prev = 0
+        for m in _WORD_RE.finditer(text):
+            name = m.group()
+            if name not in macros or name in active:
+                continue
+            out.append(text[prev:m.start()])
+            pos_out += where[prev:m.start()]
+            body, body_where = expand(macros[name], [where[m.start()]] * len(macros[name]),
+                                      active | {name})
+            out.append(body)
+            pos_out += body_where
+            prev = m.end()
+        out.append(text[prev:])
+        pos_out += where[prev:]
+        return "".join(out), pos_out
+
+    parts: list[str] = []
+    where: list[int] = []
+    for line in re.finditer(r"[^\n]*\n?", code):
+        if not line.group():
+            continue
+        if re.match(r"[ \t]*#", line.group()):
+            parts.append(line.group())
+            where += origin[line.start():line.end()]
+        else:
+            t, w = expand(line.group(), origin[line.start():line.end()], frozenset())
+            parts.append(t)
+            where += w
+    return "".join(parts), where
+
+
 # --- types and their zero values -------------------------------------------------------------
 
 _SCALAR_ZERO = {"float": "0.0", "int": "0", "uint": "0u", "bool": "false"}

@@ -286,8 +286,23 @@ def check_entry_point(pass_: Pass) -> Diagnostic | None:
         return None
     name, signature = ENTRY_POINTS[pass_.kind]
     code = glsl.strip_comments(pass_.code)
-    if _signature_re(pass_.kind).search(code):
+    macros = glsl.object_macros(code) if "#" in code else {}
+    if name not in macros and _signature_re(pass_.kind).search(code):
         return None
+    if name in macros:
+        # `#define mainImage myEntry`: the site's main() (before this code) calls mainImage,
+        # which the pass then never defines; WebGL2 refuses to link it
+        m = re.search(rf"^[ \t]*#[ \t]*define[ \t]+({name})\b", code, re.M)
+        assert m is not None
+        line = code.count("\n", 0, m.start(1)) + 1
+        col = m.start(1) - (code.rfind("\n", 0, m.start(1)) + 1) + 1
+        return Diagnostic(
+            pass_.path, line, col, "error",
+            f"`{name}` is a macro here: the site's main() calls {name} before this code, so "
+            f"the pass must define `{signature}` under that name, not through a #define",
+            "ST004", pass_.code.split("\n")[line - 1])
+    if macros and _signature_re(pass_.kind).search(glsl.expand_object_macros(code, macros)[0]):
+        return None  # written through macros (`void mainImage(out W c, in V p)`)
     m = re.search(rf"\b{name}\s*\(", code)
     if m is None:
         return Diagnostic(

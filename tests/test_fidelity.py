@@ -352,3 +352,39 @@ def test_a_lone_cr_ends_a_line_for_line_numbers(tmp_path):
     with pytest.raises(errors.CompileError) as e:  # code given as a string, not read from a file
         render_frame(Shader.from_code(code.decode(), "s.glsl"), (1, 1))
     assert e.value.line == 4
+
+
+# --- 11. mainImage through macros ----------------------------------------------------------------
+
+MACRO_SIG = ("#define V vec2\n#define W vec4\n#define OUT out W\n"
+             "void mainImage(OUT c, in V p)\n{\n    c = W(0.5);\n}\n")
+
+
+def test_main_image_written_through_macros_renders_and_lints(tmp_path):
+    # WebGL2 (probe mainimage_macros) compiles it; ST004 refused it in render and lint
+    from click.testing import CliRunner
+
+    from shadertoy_cli.cli import cli
+    from shadertoy_cli.shader import Shader
+
+    a = render_frame(Shader.from_code(MACRO_SIG, "m.glsl"), (1, 1), float_output=True)[0, 0]
+    assert a[0] == 0.5
+    p = tmp_path / "m.glsl"
+    p.write_text(MACRO_SIG)
+    r = CliRunner().invoke(cli, ["lint", str(p)])
+    assert r.exit_code == 0 and " 0 errors, 0 warnings" in r.output, r.output
+
+
+def test_main_image_renamed_by_a_macro_is_st004_at_the_define(tmp_path):
+    # WebGL2 (probe mainimage_define) refuses it: main() calls a mainImage never defined
+    from click.testing import CliRunner
+
+    from shadertoy_cli.cli import cli
+
+    p = tmp_path / "m.glsl"
+    p.write_text("// x\n#define mainImage myEntry\nvoid mainImage(out vec4 c, in vec2 p) "
+                 "{ c = vec4(1.0); }\n")
+    r = CliRunner().invoke(cli, ["lint", str(p)])
+    assert r.exit_code == 1
+    assert r.output.startswith(f"{p}:2:9: error: `mainImage` is a macro here: the site's main() "
+                               "calls mainImage before this code"), r.output
