@@ -260,9 +260,9 @@ def rename_insertions(code: str) -> list[Insertion]:
     that expands to one is covered)."""
     if not _WORD_RE.search(code):
         return []
-    from shadertoy_cli.glsl import strip_comments
+    from shadertoy_cli.glsl import blank_comments
 
-    text = strip_comments(code)
+    text = blank_comments(code)
     out = []
     for m in _WORD_RE.finditer(text):
         out.append(Insertion(m.end(), RENAME_SUFFIX, text.count("\n", 0, m.start()) + 1))

@@ -25,6 +25,13 @@ ENTRY_POINTS: dict[PassKind, tuple[str, str]] = {
     ),
 }
 
+#: The site's buffer passes, by the names its tabs show.
+BUFFERS = ("Buffer A", "Buffer B", "Buffer C", "Buffer D")
+#: The cubemap pass (the site has one).
+CUBE_A = "Cube A"
+#: The passes whose output a channel can read: the buffers and Cube A.
+BUFFER_PASSES = (*BUFFERS, CUBE_A)
+
 #: Pass names as the site shows them, and the file names a shader folder uses for them.
 PASS_FILES: dict[str, tuple[PassKind, str]] = {
     "Common": (PassKind.COMMON, "common.glsl"),
@@ -39,15 +46,20 @@ PASS_FILES: dict[str, tuple[PassKind, str]] = {
 #: The site's render order each frame when nothing says otherwise. The site draws Sound first
 #: (once), then the buffers in the order its JSON lists them, then Cube A, then Image; a
 #: shader folder gives the buffers' order in shadertoy.toml (``order``).
-RENDER_ORDER = ("Sound", "Buffer A", "Buffer B", "Buffer C", "Buffer D", "Cube A", "Image")
-BUFFER_NAMES = ("Buffer A", "Buffer B", "Buffer C", "Buffer D")
+RENDER_ORDER = ("Sound", *BUFFERS, CUBE_A, "Image")
 
 
 def render_order(buffer_order: tuple[str, ...] = ()) -> tuple[str, ...]:
     """RENDER_ORDER with the buffers in ``buffer_order`` first, in that order, then any other
     buffer in A-D order."""
-    buffers = tuple(buffer_order) + tuple(b for b in BUFFER_NAMES if b not in buffer_order)
-    return ("Sound",) + buffers + ("Cube A", "Image")
+    buffers = tuple(buffer_order) + tuple(b for b in BUFFERS if b not in buffer_order)
+    return ("Sound",) + buffers + (CUBE_A, "Image")
+
+
+#: The width and height of each face of Cube A: the site renders it at 1024x1024.
+CUBE_SIZE = 1024
+#: The Sound pass draws blocks of SOUND_BLOCK x SOUND_BLOCK texels, one stereo sample each.
+SOUND_BLOCK = 512
 
 
 class InputKind(enum.Enum):
