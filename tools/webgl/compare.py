@@ -513,11 +513,13 @@ def main(argv: list[str] | None = None) -> int:
             rows = passes.part_sound(wg)
             failed += sum(not c.ok for c in rows)
             report["sound"] = [c.__dict__ for c in rows]
+            plain = [c for c in rows if c.name not in passes.KNOWN_SOUND]
+            known = [f"{c.name} {c.max_diff} (known)" for c in rows
+                     if c.name in passes.KNOWN_SOUND]
             summary.append(f"(f) sound             : {sum(c.ok for c in rows)}/{len(rows)} agree "
-                           f"(largest sample difference {max((c.max_diff for c in rows), default=0)}"
-                           f", at most {passes.MAX_SAMPLE_DIFF} allowed)")
-    if args.json:
-        Path(args.json).write_text(json.dumps(report, indent=1, default=str))
+                           f"(largest sample difference "
+                           f"{max((c.max_diff for c in plain), default=0)}, at most "
+                           f"{passes.MAX_SAMPLE_DIFF} allowed; {', '.join(known) or 'none known'})")
     print("\nsummary")
     for line in summary:
         print("  " + line)
