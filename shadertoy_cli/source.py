@@ -41,6 +41,8 @@ DRIVER_PRELUDE = (
     "precision highp sampler2D; precision highp samplerCube; precision highp sampler3D;\n"
 )
 
+_LINE_DIRECTIVE_RE = re.compile(r"^[ \t]*#[ \t]*line[ \t]+(\d+)(?:[ \t]+(\d+))?")
+
 #: The full-screen vertex shader (the site draws a quad covering the target).
 VERTEX_SHADER = (
     "#version 300 es\n"
@@ -177,6 +179,25 @@ class Assembled:
                     column = _unshift_column(seg, user_line, column)
                 return seg.path, user_line, column
         return self.wrapper_path, None, None
+
+    def physical_line(self, line: int, string: int = 0) -> int:
+        """The line of the assembled source a compiler means by ``line`` (of source string
+        ``string``): the same, unless the user's code has ``#line`` directives, which renumber
+        the lines after them (the compiler then counts from the directive's number)."""
+        if "#line" not in self.source:
+            return line
+        matches = []
+        logical, current = 1, 0
+        for physical, text in enumerate(self.source.split("\n"), 1):
+            m = _LINE_DIRECTIVE_RE.match(text)
+            if (logical, current) == (line, string):
+                matches.append(physical)
+            if m:
+                logical, current = int(m.group(1)), int(m.group(2) or current)
+                continue
+            logical += 1
+        user = [p for p in matches if self.locate(p)[1] is not None]
+        return (user or matches or [line])[-1]
 
     def source_line(self, line: int) -> str:
         """Line ``line`` (1-based) of the assembled source."""

@@ -76,7 +76,7 @@ def test_broken_corpus_gives_exactly_the_expected_diagnostics(monkeypatch):
     # every broken variant is reported, at least once with an error
     reported = {x.split("/")[1].split(":")[0] for x in expected if ": error: " in x}
     assert reported == broken
-    assert r.stderr == "28 shaders checked: 32 errors, 1 warning\n"
+    assert r.stderr == "35 shaders checked: 39 errors, 2 warnings\n"
 
 
 @pytest.mark.parametrize("chapter", [c.path.name for c in list_chapters(ROOT / "chapters")][:4])

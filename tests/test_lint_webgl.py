@@ -198,9 +198,9 @@ def test_globals_constants_params_and_structs_are_limited_too(tmp_path):
 
 
 def test_uniform_arrays_are_not_private_variables(tmp_path):
-    # (ANGLE fails this at link time for the uniform count; lint leaves it to the compiler)
+    # not ST014; ANGLE fails this at link time for the uniform count (ST023)
     assert codes(lint_code(tmp_path, "uniform float ub[16384];\n" + MAIN % "o = vec4(ub[0]);")
-                 ) in ([], ["glslang"])
+                 ) == ["ST023"]
 
 
 # --- ST015: file-scope in -----------------------------------------------------------------
@@ -301,7 +301,83 @@ def test_preprocessor_conditions(expr, value):
 
 
 def test_glslang_gets_shared_renamed_with_columns_kept():
-    src, stand_in = lint.glslang_source("float shared; // shared\nfloat sharedX;")
-    assert stand_in is not None and len(stand_in) == len("shared")
+    src, stand_ins = lint.glslang_source("float shared; // shared\nfloat sharedX;")
+    (stand_in, name), = stand_ins.items()
+    assert name == "shared" and len(stand_in) == len("shared")
     assert src == f"float {stand_in}; // {stand_in}\nfloat sharedX;"
-    assert lint.glslang_source("float x;") == ("float x;", None)
+    assert lint.glslang_source("float x;") == ("float x;", {})
+
+
+@pytest.mark.parametrize("word", ["dmat3", "samplerCubeArray", "textureGather", "imageLoad",
+                                  "memoryBarrier", "shared"])
+def test_names_glslang_reserves_and_webgl2_accepts_lint_clean(tmp_path, word):
+    # measured in WebGL2: each is accepted as a variable and as a function name
+    lines = lint_code(tmp_path, f"""
+        float {word}(float x) {{ return x; }}
+        void mainImage(out vec4 o, in vec2 u) {{ float k = {word}(1.0); o = vec4(k); }}
+        """)
+    assert lines == []
+
+
+# --- ST016-ST023 and the extensions of ST010, ST012, ST014 (issue 11), each measured in
+# WebGL2 with the probe of the same name in tools/webgl/probes
+
+STRUCT = "struct H { float d; vec3 c; };\nstruct A { float v[2]; };\nfloat g = 0.0;\nvoid up() { g += 1.0; }\n"
+
+
+@pytest.mark.parametrize("code, expect", [
+    # ternary_struct / ternary_array / ternary_void; basic types and swizzles are fine
+    (STRUCT + MAIN % "H a = H(1.0, vec3(1)); H b = a; H h = u.x > 1.0 ? a : b; o = vec4(h.c, 1);",
+     ["ST016"]),
+    (STRUCT + MAIN % "float a[2] = float[2](1., 2.); float b[2] = a;\n"
+     "float x[2] = u.x > 1.0 ? a : b; o = vec4(x[0]);", ["ST016"]),
+    (STRUCT + MAIN % "u.x > 1.0 ? up() : up(); o = vec4(g);", ["ST016"]),
+    (STRUCT + MAIN % "H a = H(1.0, vec3(1)); vec3 c = u.x > 1.0 ? a.c : a.c.zyx;\n"
+     "float d = u.y > 0.0 ? a.d : -a.d; o = vec4(c, d);", []),
+    # comma_void / comma_array / comma_struct_array; comma_struct_ok and for headers
+    (STRUCT + MAIN % "float x = (up(), 1.0); o = vec4(x);", ["ST017"]),
+    (STRUCT + MAIN % "A s = A(float[2](1., 2.)); float x = (s, 1.0); o = vec4(x);", ["ST017"]),
+    (STRUCT + MAIN % "H s = H(1., vec3(0)); float x = (s, 1.0);\n"
+     "for (int i = 0, j = 1; i < 2; i++, j++) x += float(j); o = vec4(x);", []),
+    # struct_in_param
+    ("float first(struct P { float a; } p) { return p.a; }\n" + MAIN % "o = vec4(0);",
+     ["ST018"]),
+    # switch_uint_int / switch_int_uint / switch_float; matching labels are fine
+    (MAIN % "uint k = uint(u.x); switch (k) { case 1: o = vec4(1); break; default: o = vec4(0); }",
+     ["ST019"]),
+    (MAIN % "int k = int(u.x); switch (k) { case 1u: o = vec4(1); break; default: o = vec4(0); }",
+     ["ST019"]),
+    (MAIN % "uint k = uint(u.x); switch (k) { case 1u: o = vec4(1); break; default: o = vec4(0); }",
+     []),
+    # pragma_invariant
+    ("#pragma STDGL invariant(all)\n" + MAIN % "o = vec4(1);", ["ST020"]),
+    # uncalled_declared; a declared-only function nobody calls is fine
+    ("float h(float x);\nfloat unused(float x) { return h(x); }\n" + MAIN % "o = vec4(1);",
+     ["ST021"]),
+    ("float h(float x);\n" + MAIN % "o = vec4(1);", []),
+    # gl_struct
+    ("struct gl_Thing { float a; };\n" + MAIN % "gl_Thing t = gl_Thing(1.0); o = vec4(t.a);",
+     ["ST010"]),
+    # struct_size / struct_size_ok
+    ("struct B { vec4 a[2048]; vec4 b[2048]; };\n" + MAIN % "B b; b.a[0] = vec4(1); o = b.a[0];",
+     ["ST014"]),
+    ("struct B { vec4 a[2048]; vec4 b[2047]; };\n" + MAIN % "B b; b.a[0] = vec4(1); o = b.a[0];",
+     []),
+    # uniforms_300 (a warning: SwiftShader and desktops allow it), uniforms_5000, unused ones
+    ("uniform vec4 p[300];\n" + MAIN % "o = p[int(u.x)];", ["ST022"]),
+    ("uniform vec4 p[5000];\n" + MAIN % "o = p[int(u.x)];", ["ST023"]),
+    ("uniform vec4 p[5000];\n" + MAIN % "o = vec4(1);", []),
+])
+def test_what_angle_refuses_beyond_glslang(tmp_path, code, expect):
+    assert codes(lint_code(tmp_path, code)) == expect
+
+
+@pytest.mark.parametrize("opener, closer, ok, bad", [
+    ("{ ", "} ", 252, 253), ("if (u.x > 0.0) { ", "} ", 126, 127),
+    ("for (int i = 0; i < 2; i++) ", "", 126, 127), ("if (u.x > 0.0) {} else ", "", 126, 127)])
+def test_statements_nested_too_deep_are_st012(tmp_path, opener, closer, ok, bad):
+    # measured: the deepest statement ANGLE compiles (nest_block_ok / nest_block, ...)
+    def code(n):
+        return MAIN % ("o = vec4(0.0);\n" + opener * n + "o += vec4(0.1); " + closer * n)
+    assert codes(lint_code(tmp_path, code(ok))) == []
+    assert codes(lint_code(tmp_path, code(bad))) == ["ST012"]

@@ -591,9 +591,110 @@ def variable_sizes(a: Analysis) -> list[Diagnostic]:
             continue
         done.add(name_at)
         what = f"{count} × {type_}" if count > 1 else type_
-        out.append(a.diag(name_at, "error", f"`{name}` takes {size} bytes ({what}): WebGL "
-                          f"rejects a variable of 64 KiB ({MAX_VARIABLE_BYTES} bytes) or more "
-                          "(the site says `Size of declared private variable exceeds "
-                          "implementation-defined limit`); make it smaller, or compute the "
-                          "values instead of storing them", "ST014"))
+        out.append(_too_big(a, name_at, name, size, what))
+    # a single variable of a struct that is itself 64 KiB or more (`struct B { vec4 a[2048];
+    # vec4 b[2048]; }; B b;`)
+    if structs is None and "struct" in text:
+        structs = _struct_sizes(a.statements, env)
+    for type_, size in (structs or {}).items():
+        if size < MAX_VARIABLE_BYTES:
+            continue
+        for m in re.finditer(rf"\b{re.escape(type_)}\s+([A-Za-z_]\w*)\s*(?=[;,=)])", text):
+            before = text[max(0, m.start() - 12):m.start()]
+            if re.search(r"\b(?:struct|uniform)\s*$", before) or m.start(1) in done:
+                continue
+            done.add(m.start(1))
+            out.append(_too_big(a, m.start(1), m.group(1), size, f"struct {type_}"))
     return out
+
+
+def _too_big(a: Analysis, at: int, name: str, size: int, what: str) -> Diagnostic:
+    return a.diag(at, "error", f"`{name}` takes {size} bytes ({what}): WebGL rejects a variable "
+                  f"of 64 KiB ({MAX_VARIABLE_BYTES} bytes) or more (the site says `Size of "
+                  "declared private variable exceeds implementation-defined limit`); make it "
+                  "smaller, or compute the values instead of storing them", "ST014")
+
+
+#: A statement nested this deep (function body's statements at 1, a block +1, an `if`, `for`,
+#: `while` or `do` branch +2) is too deep for ANGLE: measured, an assignment inside 252 nested
+#: blocks or 126 nested `if`s / `for`s / `while`s compiles, inside 253 / 127 it does not
+MAX_STATEMENT_LEVEL = 253
+
+
+def nesting(a: Analysis) -> list[Diagnostic]:
+    """ST012 for nesting: the first statement (an assignment or a call) whose level exceeds
+    :data:`MAX_STATEMENT_LEVEL`; ``else if`` chains nest too (each +2)."""
+    text = a.active
+    if text.count("{") < 100 and len(re.findall(r"\b(?:if|for|while)\b", text)) < 120:
+        return []
+    from shadertoy_cli.glsl import tokenize
+
+    toks = [t for t in tokenize(text) if t.kind != "pp"]
+    n = len(toks)
+    found: list[tuple[int, int]] = []
+
+    def skip_parens(i: int) -> int:
+        level = 0
+        while i < n:
+            level += {"(": 1, ")": -1}.get(toks[i].text, 0)
+            i += 1
+            if level == 0:
+                return i
+        return i
+
+    def block(i: int, level: int) -> int:  # toks[i] == "{": its statements at level + 1
+        i += 1
+        while i < n and toks[i].text != "}":
+            i = statement(i, level + 1)
+        return i + 1
+
+    def branch(i: int, level: int) -> int:  # a control statement's body: a block below it
+        if i < n and toks[i].text == "{":
+            return block(i, level + 1)
+        return statement(i, level + 2)
+
+    def statement(i: int, level: int) -> int:
+        if i >= n:
+            return i
+        t = toks[i].text
+        if t == "{":
+            return block(i, level)
+        if t in ("if", "while", "for", "switch") and i + 1 < n and toks[i + 1].text == "(":
+            i = branch(skip_parens(i + 1), level)
+            if t == "if" and i < n and toks[i].text == "else":
+                i = branch(i + 1, level)
+            return i
+        if t == "do":
+            i = branch(i + 1, level)
+            if i < n and toks[i].text == "while":
+                i = skip_parens(i + 1)
+            return i + 1 if i < n and toks[i].text == ";" else i
+        start = i
+        depth = 0
+        while i < n and not (depth == 0 and toks[i].text in (";", "}")):
+            depth += {"(": 1, ")": -1, "[": 1, "]": -1}.get(toks[i].text, 0)
+            if depth == 0 and toks[i].text == "{":
+                return block(i, level)  # a function body or a struct: not a statement
+            i += 1
+        if level > MAX_STATEMENT_LEVEL and not found and any(
+                toks[k].text in ("=", "+=", "-=", "*=", "/=", "(") for k in range(start, i)):
+            found.append((toks[start].start, level))
+        return i + 1 if i < n and toks[i].text == ";" else i
+
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 20000))
+    try:
+        i = 0
+        while i < n and not found:  # file scope: each function's body at level 0
+            if toks[i].text == "{":
+                i = block(i, 0)
+            else:
+                i += 1
+    except RecursionError:
+        return []
+    finally:
+        sys.setrecursionlimit(limit)
+    return [a.diag(at, "error", f"expression too complex for WebGL: this statement is nested "
+                   f"{level} levels deep (each block 1, each if/for/while 2) and ANGLE allows "
+                   f"{MAX_STATEMENT_LEVEL} (the site says `Expression too complex.`); move the "
+                   "inner part into a function", "ST012") for at, level in found]

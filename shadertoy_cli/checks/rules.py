@@ -91,6 +91,7 @@ MANIFEST = "shadertoy.toml"
 _NON_ASCII_RE = re.compile(r"[^\x00-\x7f]")
 _ES1_RE = re.compile(r"\b(?:texture2D\w*|textureCube\w*|texture3D\w*|gl_FragColor|gl_FragData|"
                      r"varying|attribute|iGlobalTime)\b")
+_GL_STRUCT_RE = re.compile(r"struct\s+(gl_\w*)")
 _RESERVED_ID_RE = re.compile(r"\b(?:\w*__\w*|_?webgl_\w*|samplerExternalOES)\b")
 _CHANNEL_RE = re.compile(r"iCh(?:annel)?([0-3])\b")
 # (no leading \b in patterns run over whole files: it defeats re's literal-prefix search)
@@ -327,8 +328,15 @@ def unbound_channel(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
 @rule("ST010", "error", "identifier reserved by WebGL")
 def reserved_identifier(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     """an identifier containing `__` or starting with `webgl_`: ANGLE rejects them in WebGL,
-    where glslang only warns; `samplerExternalOES` as a name (a type ANGLE reserves)"""
+    where glslang only warns; `samplerExternalOES` as a name (a type ANGLE reserves); a struct
+    named `gl_...` (glslang refuses such functions and variables, not structs)"""
     st = a.statements
+    if "struct" in st and "gl_" in st:
+        for m in _GL_STRUCT_RE.finditer(a.active):
+            yield a.diag(m.start(1), "error", f"`{m.group(1)}`: names starting with `gl_` are "
+                         "reserved for WebGL's built-ins (the site says `reserved built-in "
+                         "name`), for structs as for functions and variables; rename it",
+                         "ST010")
     if "__" not in st and "webgl_" not in st and "samplerExternalOES" not in st:
         return
     seen: set[str] = set()
@@ -361,8 +369,9 @@ def extension(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
 @rule("ST012", "error", "expression too complex for WebGL (AST deeper than 256)")
 def expression_depth(a: Analysis, ctx: Context) -> list[Diagnostic]:
     """a statement whose syntax tree is deeper than ANGLE's 256 (`Expression too complex.`;
-    e.g. a sum of more than 250 `u.x * k` terms in a declaration)"""
-    return limits.complexity(a, ctx.common)
+    e.g. a sum of more than 250 `u.x * k` terms in a declaration), or statements nested too
+    deep in blocks, `if`, `for` and `while` (more than 252 blocks, 126 `if`s)"""
+    return limits.complexity(a, ctx.common) + limits.nesting(a)
 
 
 @rule("ST013", "error", "call stack too deep for WebGL (more than 256)")
@@ -402,6 +411,10 @@ def global_input(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
                      f"(`FRAGMENT varying {name} does not match any VERTEX varying`); use "
                      "mainImage's fragCoord (e.g. `fragCoord / iResolution.xy`) or a "
                      "global variable you assign instead", "ST015")
+
+
+# ST016-ST023 (what ANGLE refuses beyond these): registered here, after ST015
+from shadertoy_cli.checks import webgl_rules  # noqa: E402,F401
 
 
 # --- running them ---------------------------------------------------------------------------

@@ -289,28 +289,58 @@ _NOT_IN_ANGLE_RE = re.compile(r"overloaded functions must have the same paramete
                               r"qualifiers|function return is not matching type|overloaded "
                               r"functions must have the same return precision")
 
-#: ``shared`` is a keyword of GLSL ES 3.10 that glslang also reserves in ES 3.00, where it is an
-#: ordinary name (ANGLE, WebGL2): glslang gets the source with each ``shared`` renamed to a name
-#: of the same length (columns and lines keep), and its messages get the name back
-_SHARED_RE = re.compile(r"\bshared\b")
-_SHARED_STANDINS = ("sh4red", "shar3d", "s_ared", "sha_ed")
+#: Names that are ordinary in WebGL2's GLSL ES 3.00 (ANGLE accepts them as variables and
+#: functions) but that glslang in ES 300 mode reserves: ``shared`` (a keyword of ES 3.10), the
+#: ``dmat`` types and cube-map-array samplers of desktop GLSL, and ES 3.10's built-in functions
+#: (measured by declaring each as a variable and as a function in both). glslang gets the source
+#: with each renamed to a name of the same length (columns and lines keep), and its messages get
+#: the names back.
+GLSLANG_RESERVED = ("shared", "dmat2", "dmat3", "dmat4",
+                    *(f"dmat{c}x{r}" for c in "234" for r in "234"),
+                    "samplerCubeArray", "isamplerCubeArray", "usamplerCubeArray",
+                    "samplerCubeArrayShadow", "textureGather", "textureGatherOffset",
+                    "textureGatherOffsets", "imageLoad", "imageStore", "memoryBarrier")
+_RESERVED_RE = re.compile(r"\b(" + "|".join(sorted(GLSLANG_RESERVED, key=len, reverse=True))
+                          + r")\b")
 
 
-def glslang_source(source: str) -> tuple[str, str | None]:
-    """The source glslang compiles for ``source``, and the stand-in for ``shared`` if any."""
-    if "shared" not in source or not _SHARED_RE.search(source):
-        return source, None
-    stand_in = next((x for x in _SHARED_STANDINS if x not in source), None)
-    if stand_in is None:
-        return source, None
-    return _SHARED_RE.sub(stand_in, source), stand_in
+def _stand_in(word: str, source: str) -> str | None:
+    for i in range(1, min(4, len(word))):
+        for ch in "0123456789":
+            cand = word[:-i] + ch * i
+            if cand not in source:
+                return cand
+    return None
 
 
-def _restore_names(messages: list[glslang.Message], stand_in: str | None) -> list[glslang.Message]:
-    if stand_in is None:
+def glslang_source(source: str) -> tuple[str, dict[str, str]]:
+    """The source glslang compiles for ``source``, and the stand-ins it uses (stand-in ->
+    name)."""
+    found = set(_RESERVED_RE.findall(source)) if any(
+        w in source for w in ("shared", "dmat", "CubeArray", "textureGather", "image",
+                              "memoryBarrier")) else set()
+    names: dict[str, str] = {}
+    for w in found:
+        s = _stand_in(w, source)
+        if s is not None:
+            names[w] = s
+    if not names:
+        return source, {}
+    return _RESERVED_RE.sub(lambda m: names.get(m.group(1), m.group(1)), source), {
+        v: k for k, v in names.items()}
+
+
+def _restore_names(messages: list[glslang.Message], stand_ins: dict[str, str]
+                   ) -> list[glslang.Message]:
+    if not stand_ins:
         return messages
-    return [dataclasses.replace(m, token=m.token.replace(stand_in, "shared"),
-                                text=m.text.replace(stand_in, "shared")) for m in messages]
+    out = []
+    for m in messages:
+        token, text = m.token, m.text
+        for s, w in stand_ins.items():
+            token, text = token.replace(s, w), text.replace(s, w)
+        out.append(dataclasses.replace(m, token=token, text=text))
+    return out
 
 
 def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagnostic]:
@@ -341,11 +371,19 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
         elif msg.token.startswith("non-constant global initializer"):
             text, tok = ("a global variable's initialiser must be a constant expression in "
                          "GLSL ES 3.00: assign it inside a function instead"), "="
+        elif msg.text.strip() == "missing #endif" and (opener := _unterminated_if(unit)):
+            a, offset = opener
+            d = a.diag(offset, msg.severity, "this conditional has no #endif: the rest of the "
+                       "code is inside it (the site says `unexpected end of file found in "
+                       "conditional block`); add the #endif", "")
+            out.append(dataclasses.replace(d, code=None))
+            continue
         elif msg.token:
             token = _OPERATORS.get(msg.token, msg.token)
             tok = tok or token
-            text = f"'{token}': {text}"
-        path, line, _ = unit.assembled.locate(msg.line or 0)
+            text = f"'{_escape(token)}': {text}"
+        path, line, _ = unit.assembled.locate(
+            unit.assembled.physical_line(msg.line or 0, msg.string))
         if line is None:
             out.append(Diagnostic(unit.pass_.path, None, None, msg.severity,
                                   f"in the site's code around the {unit.pass_.name} pass: {text}"))
@@ -354,6 +392,36 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
         out.append(Diagnostic(path, line, _column(src, tok), msg.severity,
                               text, None, src))
     return out
+
+
+_CONDITIONAL_RE = re.compile(r"[ \t]*#[ \t]*(if|ifdef|ifndef|endif)\b")
+
+
+def _unterminated_if(unit: _Unit) -> tuple[Analysis, int] | None:
+    """The outermost ``#if`` / ``#ifdef`` / ``#ifndef`` of the unit's code (Common first) that
+    no ``#endif`` closes: where ANGLE reports the missing #endif."""
+    for a in unit.analyses:
+        stack: list[int] = []
+        for d in a.directives:
+            m = _CONDITIONAL_RE.match(d.group())
+            if m is None:
+                continue
+            if m.group(1) == "endif":
+                if stack:
+                    stack.pop()
+            else:
+                stack.append(d.start() + d.group().index("#"))
+        if stack:
+            return a, stack[0]
+    return None
+
+
+_ESCAPES = {"\v": "\\v", "\f": "\\f", "\t": "\\t", "\r": "\\r", "\n": "\\n"}
+
+
+def _escape(token: str) -> str:
+    """A token as a message can show it: control characters written as escapes."""
+    return "".join(_ESCAPES.get(c, f"\\x{ord(c):02x}" if ord(c) < 32 else c) for c in token)
 
 
 def _merge(site: list[Diagnostic], compiled: list[Diagnostic]) -> list[Diagnostic]:

@@ -47,6 +47,8 @@ class Message:
     token: str  # the token glslang quotes ('' when none)
     text: str
     link: bool = False
+    #: the source-string number glslang gives (``#line N S`` sets it; 0 otherwise)
+    string: int = 0
 
 
 @dataclass(frozen=True)
@@ -138,7 +140,7 @@ class Validator:
         return {n: out.get(n, []) for n in names}
 
 
-_MSG_RE = re.compile(r"^(ERROR|WARNING): (?:[^:\s]+|\d+):(\d+): '(.*?)' : (.*)$")
+_MSG_RE = re.compile(r"^(ERROR|WARNING): ([^:\s]+|\d+):(\d+): '(.*?)' : (.*)$")
 _LINK_RE = re.compile(r"^(ERROR|WARNING): Linking fragment stage: (.*)$")
 _SKIP_RE = re.compile(r"^(ERROR|WARNING): \d+ compilation errors?\.|^(ERROR|WARNING): "
                       r"\S+:\d+: '' : compilation terminated")
@@ -183,7 +185,8 @@ def split_output(text: str, names: Sequence[str]) -> dict[str, list[str]]:
     wanted = set(names)
     out: dict[str, list[str]] = {}
     current: list[str] | None = None
-    for raw in text.splitlines():
+    for raw in text.split("\n"):  # not splitlines(): a message may quote \v or \f
+        raw = raw.rstrip("\r")
         if raw.rstrip() in wanted:
             current = out.setdefault(raw.rstrip(), [])
         elif current is not None:
@@ -252,7 +255,8 @@ def parse_output(text: str, names: Sequence[str]) -> dict[str, list[Message]]:
     out: dict[str, list[Message]] = {}
     current: list[Message] | None = None
     last: Message | None = None
-    for raw in text.splitlines():
+    for raw in text.split("\n"):  # not splitlines(): a message may quote \v or \f
+        raw = raw.rstrip("\r")
         line = raw.rstrip()
         if line in wanted:
             current = out.setdefault(line, [])
@@ -265,8 +269,9 @@ def parse_output(text: str, names: Sequence[str]) -> dict[str, list[Message]]:
             continue
         m = _MSG_RE.match(line)
         if m:
-            last = Message("error" if m.group(1) == "ERROR" else "warning", int(m.group(2)),
-                           m.group(3), m.group(4).strip())
+            last = Message("error" if m.group(1) == "ERROR" else "warning", int(m.group(3)),
+                           m.group(4), m.group(5).strip(),
+                           string=int(m.group(2)) if m.group(2).isdigit() else 0)
             current.append(last)
             continue
         m = _LINK_RE.match(line)

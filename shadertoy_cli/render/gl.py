@@ -90,7 +90,8 @@ def parse_gl_log(log: str, assembled: Assembled) -> list[Diagnostic]:
     for raw in log.splitlines():
         m = _MESA_RE.match(raw)
         if m:
-            line, sev, msg = int(m.group(2)), m.group(5), m.group(6)
+            line = assembled.physical_line(int(m.group(2)), int(m.group(1)))
+            sev, msg = m.group(5), m.group(6)
             col: int | None = mesa_column(assembled.source_line(line), int(m.group(3)))
             if m.group(4):  # Mesa's preprocessor gives the directive's end: find the name
                 named = re.search(r"\bmacro (\w+)", msg)

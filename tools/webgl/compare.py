@@ -343,14 +343,15 @@ def rel(p: str) -> str:
 
 
 def parse_angle_log(log: str) -> list[tuple[str, int | None, str]]:
-    """ANGLE's info log as (severity, line of the assembled source or None, message). A message
+    """ANGLE's info log as (severity, (line, source string) or None, message). A message
     may span lines (its token can be a newline: `'\n' : extension directive must occur ...`);
     only "ERROR: " / "WARNING: " at a line start begins a new one."""
     out = []
     for m in re.finditer(r"^(ERROR|WARNING): (?:(\d+):(\d+): )?(.*?)(?=^(?:ERROR|WARNING): |\Z)",
                          log, re.S | re.M):
         msg = re.sub(r"\s+", " ", m.group(4).replace("'\n'", "'\\n'")).strip()
-        out.append((m.group(1), int(m.group(3)) if m.group(3) else None, msg))
+        out.append((m.group(1), (int(m.group(3)), int(m.group(2))) if m.group(3) else None,
+                    msg))
     if not out and log.strip():
         out.append(("ERROR", None, log.strip()))
     return out
@@ -358,7 +359,8 @@ def parse_angle_log(log: str) -> list[tuple[str, int | None, str]]:
 
 def angle_diags(asm: Assembled, pass_path: str, log: str) -> list[tuple[str, tuple, str]]:
     out = []
-    for sev, line, msg in parse_angle_log(log):
+    for sev, where, msg in parse_angle_log(log):
+        line = asm.physical_line(where[0], where[1]) if where is not None else None
         path, uline, _ = asm.locate(line) if line is not None else (None, None, None)
         place = (rel(pass_path), None) if uline is None else (rel(path), uline)
         out.append((sev, place, msg))
