@@ -85,8 +85,7 @@ class _Reader:
 
     def fail(self, message: str, needle: str | None = None) -> InputError:
         line = _line_of(self.text, needle) if needle else None
-        place = f"{self.path}:{line}" if line else f"{self.path}"
-        return InputError(f"{place}: error: {message}")
+        return InputError(message, path=self.path, line=line or None)
 
     def channel(self, section: str, slot: str, value: Any, folder: Path) -> ChannelInput:
         needle = rf"^\s*{re.escape(slot)}\s*="

@@ -66,16 +66,6 @@ class LintResult:
 
 # --- finding the shaders --------------------------------------------------------------------
 
-def _error_diag(err: ShadertoyError) -> Diagnostic:
-    """An input error ("path[:line:col]: error: message") as a diagnostic."""
-    text = str(err)
-    m = re.match(r"^(?P<p>.+?)(?::(?P<l>\d+))?(?::(?P<c>\d+))?: error: (?P<m>.*)$", text, re.S)
-    if m is None:
-        return Diagnostic("<input>", None, None, "error", text)
-    return Diagnostic(m["p"], int(m["l"]) if m["l"] else None, int(m["c"]) if m["c"] else None,
-                      "error", m["m"])
-
-
 def _is_shader_folder(d: Path) -> bool:
     return any((d / f).is_file() for f in _PASS_FILE_NAMES)
 
@@ -98,10 +88,19 @@ def _walk(root: Path) -> Iterable[Path]:
             yield e
 
 
+def _site_json(path: str) -> list[Shader]:
+    """Every shader of the site's JSON; the temporary folder it is imported into is gone when
+    this returns (lint needs only the code and the channel types, not the media files)."""
+    from shadertoy_cli.site.json_shader import open_site_json
+
+    with open_site_json(path, every=True, media=False) as shaders:
+        return shaders
+
+
 def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
-    """The shaders named by files, folders (searched recursively) and chapter names (as
-    :func:`~shadertoy_cli.shader.locate` finds them), each once; a diagnostic in place of each
-    that cannot be loaded."""
+    """The shaders named by files, folders (searched recursively), chapter names (as
+    :func:`~shadertoy_cli.shader.locate` finds them) and the site's JSON files (every shader in
+    each), each once; a diagnostic in place of each that cannot be loaded."""
     out: list[Shader | Diagnostic] = []
     seen: set[str] = set()
 
@@ -111,15 +110,20 @@ def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
             return
         seen.add(k)
         try:
-            out.append(load())  # type: ignore[operator]
+            loaded = load()  # type: ignore[operator]
         except ShadertoyError as e:
-            out.append(_error_diag(e))
+            out.append(Diagnostic.from_error(e))
+        else:
+            out.extend(loaded if isinstance(loaded, list) else [loaded])
 
     for spec in specs:
+        if Path(spec).suffix.lower() == ".json" and not Path(spec).is_dir():
+            add(Path(spec), lambda spec=spec: _site_json(spec))
+            continue
         try:
             p = locate(spec)
         except ShadertoyError as e:
-            out.append(_error_diag(e))
+            out.append(Diagnostic.from_error(e))
             continue
         if p.is_dir():
             found = list(_walk(p))

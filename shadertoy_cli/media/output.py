@@ -68,18 +68,51 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
 
 # --- atomic files ---------------------------------------------------------------------------
 
-@contextlib.contextmanager
-def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
-    """A temporary path beside ``dest``; renamed onto ``dest`` only if the block succeeds."""
+def _missing_folders(parent: Path) -> tuple[Path, list[Path]]:
+    """The nearest existing ancestor of ``parent`` (itself when it exists), and the folders
+    below it that are missing, outermost first."""
+    missing: list[Path] = []
+    p = parent
+    while not p.exists() and not p.is_symlink() and p != p.parent:
+        missing.append(p)
+        p = p.parent
+    return p, missing[::-1]
+
+
+def make_folders(dest: str | os.PathLike[str]) -> list[Path]:
+    """Make the missing folders of ``dest``'s parent (only those); returns the ones made."""
     dest = Path(dest)
     parent = dest.parent if str(dest.parent) else Path(".")
-    if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
+    _, missing = _missing_folders(parent)
+    made = []
+    for folder in missing:
+        try:
+            folder.mkdir()
+        except FileExistsError:
+            if not folder.is_dir():
+                raise OutputError(f"cannot write: cannot make folder {folder}: a file is in "
+                                  "the way", path=str(dest)) from None
+        except OSError as e:
+            raise OutputError(f"cannot write: cannot make folder {folder}: "
+                              f"{e.strerror or e}", path=str(dest)) from None
+        else:
+            made.append(folder)
+    return made
+
+
+@contextlib.contextmanager
+def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
+    """A temporary path beside ``dest``; renamed onto ``dest`` only if the block succeeds.
+
+    Missing folders on the way to ``dest`` are made first (``-o frames/%04d.png``)."""
+    dest = Path(dest)
+    parent = dest.parent if str(dest.parent) else Path(".")
+    make_folders(dest)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=f".tmp{dest.suffix}",
                                    dir=parent)
     except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
     os.close(fd)
     umask = os.umask(0)
     os.umask(umask)
@@ -88,22 +121,28 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
         yield tmp
         os.replace(tmp, dest)
     except OSError as e:
-        raise OutputError(f"{dest}: error: cannot write: {e.strerror or e}") from None
+        raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
 
 
 def _check_writable(dest: str | os.PathLike[str]) -> None:
-    """Fail before rendering when ``dest`` clearly cannot be written."""
+    """Fail before rendering when ``dest`` clearly cannot be written: its folder, or the
+    nearest existing one above the missing folders that writing will make, must be a
+    writable directory."""
     dest = Path(dest)
     parent = dest.parent if str(dest.parent) else Path(".")
-    if not parent.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise OutputError(f"{dest}: error: cannot write: directory {parent} is not writable")
+    existing, missing = _missing_folders(parent)
+    if not existing.is_dir():
+        what = f"cannot make folder {missing[0]}: " if missing else ""
+        raise OutputError(f"cannot write: {what}{existing} is not a directory", path=str(dest))
+    if not os.access(existing, os.W_OK):
+        what = f"cannot make folder {missing[0]}: " if missing else ""
+        raise OutputError(f"cannot write: {what}directory {existing} is not writable",
+                          path=str(dest))
     if dest.is_dir():
-        raise OutputError(f"{dest}: error: cannot write: is a directory")
+        raise OutputError("cannot write: is a directory", path=str(dest))
 
 
 def check_target(spec: OutputSpec) -> None:
@@ -131,12 +170,12 @@ def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
     spec.attribute("Software", "shadertoy-cli")
     out = oiio.ImageOutput.create(path)
     if out is None:
-        raise OutputError(f"{path}: error: cannot write: {oiio.geterror()}")
+        raise OutputError(f"cannot write: {oiio.geterror()}", path=path)
     try:
         if not out.open(path, spec):
-            raise OutputError(f"{path}: error: cannot write: {out.geterror()}")
+            raise OutputError(f"cannot write: {out.geterror()}", path=path)
         if not out.write_image(np.ascontiguousarray(arr)):
-            raise OutputError(f"{path}: error: cannot write: {out.geterror()}")
+            raise OutputError(f"cannot write: {out.geterror()}", path=path)
     finally:
         out.close()
 
@@ -185,16 +224,16 @@ def read_image(path: str | os.PathLike[str], *, max_side: int | None = None) -> 
 
     inp = oiio.ImageInput.open(str(path))
     if inp is None:
-        raise InputError(f"{path}: error: cannot read image: {oiio.geterror().strip()}")
+        raise InputError(f"cannot read image: {oiio.geterror().strip()}", path=path)
     try:
         spec = inp.spec()
         if max_side is not None and max(spec.width, spec.height) > max_side:
-            raise InputError(f"{path}: error: image is {spec.width}x{spec.height}; at most "
-                             f"{max_side} each side")
+            raise InputError(f"image is {spec.width}x{spec.height}; at most {max_side} each "
+                             "side", path=path)
         fmt = oiio.UINT8 if spec.format == oiio.UINT8 else oiio.FLOAT
         data = inp.read_image(fmt)
         if data is None:
-            raise InputError(f"{path}: error: cannot read image: {inp.geterror().strip()}")
+            raise InputError(f"cannot read image: {inp.geterror().strip()}", path=path)
     finally:
         inp.close()
     return np.asarray(data).reshape(spec.height, spec.width, spec.nchannels)
@@ -341,8 +380,8 @@ class GifWriter(FrameWriter):
         self.count += 1
         last = self._last
         if last is not None and last.shape != arr.shape:
-            raise OutputError(f"{self.path}: error: frame {i} is {arr.shape[1]}x{arr.shape[0]}, "
-                              f"the GIF is {last.shape[1]}x{last.shape[0]}")
+            raise OutputError(f"frame {i} is {arr.shape[1]}x{arr.shape[0]}, the GIF is "
+                              f"{last.shape[1]}x{last.shape[0]}", path=self.path)
         box = _changed_box(last, arr)
         if box is None:  # the same picture: the frame on screen stays longer
             self._pending = self._pending[:3] + (i + 1,)
@@ -367,7 +406,7 @@ class GifWriter(FrameWriter):
 
     def _finish(self) -> None:
         if not self.count:
-            raise OutputError(f"{self.path}: error: no frames to write")
+            raise OutputError("no frames to write", path=self.path)
         self._flush()
         assert self._header is not None
         with atomic_path(self.path) as tmp:

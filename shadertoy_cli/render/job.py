@@ -9,7 +9,8 @@ from __future__ import annotations
 import datetime as dt
 import shutil
 import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import BinaryIO, Callable
 
 from shadertoy_cli import __version__
@@ -17,7 +18,7 @@ from shadertoy_cli import __version__
 from shadertoy_cli.media import output
 
 from shadertoy_cli.media import wav as sound
-from shadertoy_cli.errors import UsageError
+from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
@@ -32,7 +33,8 @@ MAX_GIF_FPS = 50.0
 
 @dataclass(frozen=True)
 class RenderJob:
-    shader: str
+    #: a .glsl file, a shader folder, a chapter, the site's JSON (x.json), or a loaded Shader
+    shader: str | Shader
     output: str
     size: tuple[int, int] | None = None
     time: float | None = None
@@ -48,6 +50,9 @@ class RenderJob:
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
+    #: for the site's JSON: the folder of its media files, and which shader of a list
+    media: str | None = None
+    shader_id: str | None = None
 
 
 @dataclass(frozen=True)
@@ -65,7 +70,7 @@ class ResolvedJob:
 def resolve(job: RenderJob) -> ResolvedJob:
     """Fill in defaults (from the folder's chapter.toml, when it has one) and check the options
     fit."""
-    shader = load_shader(job.shader)
+    shader = job.shader if isinstance(job.shader, Shader) else load_shader(job.shader)
     chapter = shader.chapter  # however the folder was named: number, slug or path
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
@@ -111,7 +116,17 @@ def resolve(job: RenderJob) -> ResolvedJob:
 
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
                stdout: BinaryIO | None = None) -> list[str]:
-    """Render ``job``; returns the paths written (empty for stdout)."""
+    """Render ``job``; returns the paths written (empty for stdout).
+
+    The site's JSON is imported into a temporary folder for the time of the render."""
+    if isinstance(job.shader, str) and job.shader.lower().endswith(".json"):
+        from shadertoy_cli.site.json_shader import open_site_json  # only for JSON: 20 ms
+
+        with open_site_json(job.shader, media_dir=job.media, shader_id=job.shader_id) as found:
+            return run_render(replace(job, shader=found[0], media=None, shader_id=None),
+                              progress=progress, stdout=stdout)
+    if job.media is not None or job.shader_id is not None:
+        raise UsageError("--media and --id are for the site's JSON (a SHADER ending in .json)")
     r = resolve(job)
     spec = r.spec
     output.check_target(spec)
@@ -165,16 +180,12 @@ def environment_info() -> dict[str, str]:
                      "GL version": gl["GL_VERSION"]})
     except Exception as e:  # report, do not fail: info is what you run when things are broken
         info["GL"] = f"unavailable: {str(e).splitlines()[0]}"
-    exe = shutil.which("glslangValidator")
-    if exe:
-        try:
-            out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=10)
-            first = out.stdout.splitlines()[0] if out.stdout else "unknown"
-            info["glslangValidator"] = first.split(":", 1)[-1].strip() + f" ({exe})"
-        except (OSError, subprocess.SubprocessError) as e:
-            info["glslangValidator"] = f"unusable: {e}"
-    else:
-        info["glslangValidator"] = "not found (apt-get install glslang-tools)"
+    from shadertoy_cli.lint import glslang
+
+    try:  # the one lint would use, and where it was found
+        info["glslangValidator"] = glslang.find_validator().describe()
+    except ShadertoyError as e:
+        info["glslangValidator"] = f"unavailable: {e.message}"
     try:
         import OpenImageIO as oiio
 
