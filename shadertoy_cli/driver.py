@@ -63,7 +63,8 @@ def _symbols(toks: list[Token], types: set[str]) -> dict[str, _Kind | None]:
     out: dict[str, _Kind | None] = {}
 
     def note(name: str, kind: _Kind) -> None:
-        if name in out and (out[name] is None or out[name].key() != kind.key()):  # type: ignore[union-attr]
+        known = out.get(name)
+        if name in out and (known is None or known.key() != kind.key()):
             out[name] = None
         else:
             out.setdefault(name, kind)

@@ -123,7 +123,8 @@ def test_a_channel_a_pass_leaves_unbound_reads_opaque_black(tmp_path):
         "buffer_a.glsl": "void mainImage(out vec4 c, in vec2 f) "
                          "{ c = texture(iChannel0, vec2(0.5)) + texture(iChannel1, vec2(0.5)); }",
         "image.glsl": "void mainImage(out vec4 c, in vec2 f) "
-                      "{ c = vec4(texture(iChannel0, vec2(0.5)).xw, texture(iChannel1, vec2(0.5)).xw); }",
+                      "{ c = vec4(texture(iChannel0, vec2(0.5)).xw, "
+                      "texture(iChannel1, vec2(0.5)).xw); }",
         "shadertoy.toml": '[buffer_a]\niChannel0 = { texture = "t.png" }\n'
                           '[image]\niChannel1 = { pass = "Buffer A", filter = "nearest" }\n'})
     for frame in (0, 3):
@@ -197,7 +198,8 @@ ORDER = {
     "buffer_a.glsl": "void mainImage(out vec4 c, in vec2 f) { c = vec4(float(iFrame)); }",
     "buffer_b.glsl": "void mainImage(out vec4 c, in vec2 f) "
                      "{ c = vec4(float(iFrame) - texelFetch(iChannel0, ivec2(f), 0).x); }",
-    "image.glsl": "void mainImage(out vec4 c, in vec2 f) { c = texelFetch(iChannel0, ivec2(f), 0); }",
+    "image.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                  "{ c = texelFetch(iChannel0, ivec2(f), 0); }",
 }
 ORDER_TOML = ('[buffer_b]\niChannel0 = { pass = "Buffer A", filter = "nearest" }\n'
               '[image]\niChannel0 = { pass = "Buffer B", filter = "nearest" }\n')
@@ -306,7 +308,8 @@ def test_names_mesa_refuses_render_as_in_webgl():
 
     code = ("float packed = 0.25;\nfloat atomicAdd(float a, float b) { return a + b; }\n"
             "void mainImage(out vec4 c, in vec2 f) {\n"
-            "    vec2 dmat3 = vec2(0.5);\n    c = vec4(atomicAdd(dmat3.x, packed), packed, 0, 1);\n}\n")
+            "    vec2 dmat3 = vec2(0.5);\n"
+            "    c = vec4(atomicAdd(dmat3.x, packed), packed, 0, 1);\n}\n")
     a = render_frame(Shader.from_code(code, "s.glsl"), (1, 1), float_output=True)[0, 0]
     assert tuple(a[:2]) == (0.75, 0.25)
 
@@ -327,7 +330,8 @@ def test_a_function_returning_the_struct_it_defines_renders():
 def test_cr_only_line_endings_render(tmp_path):
     # WebGL2 (probe cr_only) compiles a file whose lines end in CR alone
     p = tmp_path / "cr.glsl"
-    p.write_bytes(b"// a comment\rvoid mainImage(out vec4 c, in vec2 f)\r{\r    c = vec4(0.25);\r}\r")
+    p.write_bytes(b"// a comment\rvoid mainImage(out vec4 c, in vec2 f)\r{\r"
+                  b"    c = vec4(0.25);\r}\r")
     a = render_frame(load_shader(p), (1, 1), float_output=True)[0, 0]
     assert a[0] == 0.25
 

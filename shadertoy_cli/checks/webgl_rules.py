@@ -17,7 +17,8 @@ from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.uniforms import uniforms_for
 
 _STRUCT_PARAM_RE = re.compile(r"\(\s*[^()]*?\bstruct\b")
-_PRAGMA_INVARIANT_RE = re.compile(r"[ \t]*#[ \t]*pragma[ \t]+STDGL[ \t]+invariant[ \t]*\(\s*all\s*\)")
+_PRAGMA_INVARIANT_RE = re.compile(
+    r"[ \t]*#[ \t]*pragma[ \t]+STDGL[ \t]+invariant[ \t]*\(\s*all\s*\)")
 _CALL_RE = re.compile(r"([A-Za-z_]\w*)\s*\(")
 
 
@@ -155,7 +156,7 @@ def _reachable(a: Analysis, ctx: Context) -> set[str]:
 
 
 #: GLSL ES 3.00's minimum of MAX_FRAGMENT_UNIFORM_VECTORS, which a WebGL2 device may have;
-#: desktop browsers report 1024 (ANGLE on D3D11) or 4096 (SwiftShader, ANGLE on GL/Metal)
+#: desktop GPUs commonly report 1024 or more, SwiftShader 4096 (measured)
 MIN_UNIFORM_VECTORS = 224
 MAX_UNIFORM_VECTORS = 4096
 _UNIFORM_DECL_RE = re.compile(r"uniform\s+(?:(?:highp|mediump|lowp)\s+)?(\w+)\s+([^;]*);")
@@ -204,8 +205,8 @@ def uniform_rows(a: Analysis) -> int:
 @rule("ST022", "warning", "more uniform vectors than WebGL2 guarantees")
 def uniform_vectors(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     """more uniform vectors than the 224 every WebGL2 device must offer
-    (MAX_FRAGMENT_UNIFORM_VECTORS; the limit differs between devices, desktops allow 1024 or
-    4096): the pass fails to link on a device with the smallest limit"""
+    (MAX_FRAGMENT_UNIFORM_VECTORS; the limit differs between devices, desktop GPUs commonly
+    allow 1024 or more): the pass fails to link on a device with the smallest limit"""
     if "uniform" not in a.top:
         return
     rows = uniform_rows(a)
@@ -214,21 +215,21 @@ def uniform_vectors(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
         yield a.diag(m.start() if m else 0, "warning", f"this pass uses at least {rows} uniform "
                      f"vectors; a WebGL2 device may allow as few as {MIN_UNIFORM_VECTORS} "
                      "(MAX_FRAGMENT_UNIFORM_VECTORS, the smallest limit WebGL2 permits; "
-                     "desktop browsers allow 1024 or 4096), where the shader fails to link: "
+                     "desktop GPUs commonly allow 1024 or more), where the shader fails to link: "
                      "use a const array or a texture for the data", "ST022")
 
 
-@rule("ST023", "error", "more uniform vectors than any WebGL2 allows")
+@rule("ST023", "error", "more uniform vectors than WebGL2 allows (4096)")
 def too_many_uniform_vectors(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     """more than 4096 uniform vectors, the largest MAX_FRAGMENT_UNIFORM_VECTORS measured
-    (SwiftShader, ANGLE's GL and Metal backends): the pass fails to link everywhere
-    (`FRAGMENT shader uniforms count exceeds MAX_FRAGMENT_UNIFORM_VECTORS`)"""
+    (SwiftShader's): the pass fails to link (`FRAGMENT shader uniforms count exceeds
+    MAX_FRAGMENT_UNIFORM_VECTORS`)"""
     if "uniform" not in a.top:
         return
     rows = uniform_rows(a)
     if rows > MAX_UNIFORM_VECTORS:
         m = _UNIFORM_DECL_RE.search(a.top)
         yield a.diag(m.start() if m else 0, "error", f"this pass uses at least {rows} uniform "
-                     f"vectors, more than any WebGL2 allows ({MAX_UNIFORM_VECTORS} at most: "
+                     f"vectors, more than WebGL2 allows ({MAX_UNIFORM_VECTORS} at most, measured: "
                      "`FRAGMENT shader uniforms count exceeds MAX_FRAGMENT_UNIFORM_VECTORS`): "
                      "use a const array or a texture for the data", "ST023")
