@@ -9,7 +9,6 @@ only when it is a name, a member/index chain, a call or a constructor. Anything 
 
 from __future__ import annotations
 
-import bisect
 import re
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -51,7 +50,18 @@ class Typer:
 
     def __post_init__(self) -> None:
         self.toks = [t for t in tokenize(self.a.active) if t.kind != "pp"]
+        # the index of the bracket closing each opening one (the last token when unclosed)
+        self._match: dict[int, int] = {}
+        stack: list[int] = []
+        for i, t in enumerate(self.toks):
+            if t.text in "([{":
+                stack.append(i)
+            elif t.text in ")]}" and stack:
+                self._match[stack.pop()] = i
         self._scan()
+
+    def close(self, i: int) -> int:
+        return self._match.get(i, len(self.toks) - 1)
 
     # -- declarations --------------------------------------------------------------------
     @cached_property
@@ -93,7 +103,7 @@ class Typer:
                         k += 1
                         arr = k < n and toks[k].text == "["
                         while k < n and toks[k].text == "[":
-                            k = _close(toks, k) + 1
+                            k = self.close(k) + 1
                         fields[name] = Type(ftype, arr)
                         if k < n and toks[k].text == ",":
                             k += 1
@@ -115,7 +125,7 @@ class Typer:
                 j = i + 1
                 type_array = j < n and toks[j].text == "["
                 if type_array:
-                    j = _close(toks, j) + 1
+                    j = self.close(j) + 1
                 if j < n and toks[j].kind == "ident" and not self.is_type(toks[j].text):
                     if j + 1 < n and toks[j + 1].text == "(":
                         if depth == 0:
@@ -137,7 +147,7 @@ class Typer:
             if k < n and toks[k].text == "[":
                 arr = True
                 while k < n and toks[k].text == "[":
-                    k = _close(toks, k) + 1
+                    k = self.close(k) + 1
             self.decls.setdefault(name_tok.text, []).append(
                 _Decl(name_tok.text, Type(base.name, arr), name_tok.start, scope))
             if k < n and toks[k].text == "=":
@@ -151,10 +161,10 @@ class Typer:
     def _params(self, open_: int) -> None:
         """Parameters of the function whose ``(`` is at ``open_``, scoped to its body."""
         toks = self.toks
-        close = _close(toks, open_)
+        close = self.close(open_)
         if close + 1 >= len(toks) or toks[close + 1].text != "{":
             return
-        body = _close(toks, close + 1)
+        body = self.close(close + 1)
         scope = (toks[close + 1].start, toks[body].start)
         k = open_ + 1
         while k < close:
@@ -180,7 +190,7 @@ class Typer:
     def operand(self, lo: int, hi: int) -> Type | None:
         """The type of the expression made of tokens ``lo`` to ``hi`` (exclusive), or None."""
         toks = self.toks
-        while hi - lo >= 2 and toks[lo].text == "(" and _close(toks, lo) == hi - 1:
+        while hi - lo >= 2 and toks[lo].text == "(" and self.close(lo) == hi - 1:
             lo, hi = lo + 1, hi - 1
         if lo >= hi:
             return None
@@ -190,12 +200,12 @@ class Typer:
         k = lo + 1
         # constructor / call
         if self.is_type(t.text) and k < hi and toks[k].text == "[":
-            k = _close(toks, k) + 1
-            if k < hi and toks[k].text == "(" and _close(toks, k) == hi - 1:
+            k = self.close(k) + 1
+            if k < hi and toks[k].text == "(" and self.close(k) == hi - 1:
                 return Type(t.text, True)
             return None
         if k < hi and toks[k].text == "(":
-            end = _close(toks, k)
+            end = self.close(k)
             if t.text in self.structs:
                 cur: Type | None = Type(t.text)
             elif t.text in self.functions:
@@ -211,7 +221,7 @@ class Typer:
         while cur is not None and k < hi:
             x = toks[k].text
             if x == "[":
-                k = _close(toks, k) + 1
+                k = self.close(k) + 1
                 cur = Type(cur.name) if cur.array else None  # vector/matrix element: unknown
             elif x == "." and k + 1 < hi and toks[k + 1].kind == "ident":
                 if cur.array:
@@ -233,36 +243,13 @@ class Typer:
             return False
         return any(self.contains_array(f, depth + 1) for f in self.structs[t.name].values())
 
-    def index_of(self, offset: int) -> int:
-        starts = [t.start for t in self.toks]
-        return bisect.bisect_left(starts, offset)
 
-
-_VEC_RE = re.compile(r"^([biu]?)vec([234])$")
-_SWIZZLE_RE = re.compile(r"^(?:[xyzw]{1,4}|[rgba]{1,4}|[stpq]{1,4})$")
-
-
-def _swizzle(vector: str, sw: str) -> Type | None:
-    """The type of ``v.sw`` for a vector type ``vector``."""
-    m = _VEC_RE.match(vector)
-    if m is None or not _SWIZZLE_RE.match(sw):
-        return None
-    scalar = {"": "float", "i": "int", "u": "uint", "b": "bool"}[m.group(1)]
-    return Type(scalar if len(sw) == 1 else f"{m.group(1)}vec{len(sw)}")
-
-
-def _close(toks: list[Token], i: int) -> int:
-    pairs = {"(": ")", "[": "]", "{": "}"}
-    open_, close = toks[i].text, pairs[toks[i].text]
-    level = 0
-    for k in range(i, len(toks)):
-        if toks[k].text == open_:
-            level += 1
-        elif toks[k].text == close:
-            level -= 1
-            if level == 0:
-                return k
-    return len(toks) - 1
+def typer_of(a: Analysis) -> Typer:
+    """The pass's :class:`Typer`, made once per analysis (three rules read it)."""
+    t = a.__dict__.get("_typer")
+    if t is None:
+        t = a.__dict__["_typer"] = Typer(a)
+    return t
 
 
 def _skip(toks: list[Token], k: int) -> int:
@@ -349,7 +336,7 @@ def sequences(typer: Typer) -> list[tuple[int, str]]:
         if prev is not None and (prev.text == "]" or (
                 prev.kind == "ident" and prev.text not in _CONTROL)):
             continue  # a call, a constructor or a function header
-        close = _close(toks, i)
+        close = typer.close(i)
         parts: list[tuple[int, int]] = []
         level, lo = 0, i + 1
         commas: list[int] = []
@@ -401,7 +388,7 @@ def switch_labels(typer: Typer) -> list[tuple[int, str, str]]:
     for i, t in enumerate(toks):
         if t.text != "switch" or i + 1 >= len(toks) or toks[i + 1].text != "(":
             continue
-        close = _close(toks, i + 1)
+        close = typer.close(i + 1)
         st = _scalar(typer, i + 2, close)
         if st is None:
             ty = typer.operand(i + 2, close)
@@ -411,7 +398,7 @@ def switch_labels(typer: Typer) -> list[tuple[int, str, str]]:
             continue
         if close + 1 >= len(toks) or toks[close + 1].text != "{":
             continue
-        body_end = _close(toks, close + 1)
+        body_end = typer.close(close + 1)
         level = 0
         for k in range(close + 2, body_end):
             x = toks[k].text

@@ -28,7 +28,7 @@ def ternary_operands(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     (`ternary operator is not allowed for structures in ESSL 1.0 and webgl`), glslang accepts"""
     if "?" not in a.active:
         return
-    for offset, what in typed.ternaries(typed.Typer(a)):
+    for offset, what in typed.ternaries(typed.typer_of(a)):
         fix = ("call the functions in an if/else" if what == "void" else
                "choose with if/else instead (`if (a.d < b.d) r = a; else r = b;`)")
         yield a.diag(offset, "error", f"the site rejects `?:` with {what} as its operands "
@@ -42,7 +42,7 @@ def sequence_operands(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     arrays`), glslang accepts"""
     if "," not in a.active or "(" not in a.active:
         return
-    for offset, what in typed.sequences(typed.Typer(a)):
+    for offset, what in typed.sequences(typed.typer_of(a)):
         yield a.diag(offset, "error", f"the site rejects the comma operator with {what} as an "
                      "operand (WebGL2: `sequence operator is not allowed for void, arrays, or "
                      "structs containing arrays`): write the parts as separate statements",
@@ -74,7 +74,7 @@ def case_label_type(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     at the first label"""
     if "switch" not in a.active:
         return
-    for offset, label, switch in typed.switch_labels(typed.Typer(a)):
+    for offset, label, switch in typed.switch_labels(typed.typer_of(a)):
         if not label:
             yield a.diag(offset, "error", f"a switch takes an int or a uint, not a {switch} "
                          "(the site says `init-expression in a switch statement must be a "
