@@ -244,6 +244,19 @@ class Typer:
         return any(self.contains_array(f, depth + 1) for f in self.structs[t.name].values())
 
 
+_VEC_RE = re.compile(r"^([biu]?)vec([234])$")
+_SWIZZLE_RE = re.compile(r"^(?:[xyzw]{1,4}|[rgba]{1,4}|[stpq]{1,4})$")
+
+
+def _swizzle(vector: str, sw: str) -> Type | None:
+    """The type of ``v.sw`` for a vector type ``vector``."""
+    m = _VEC_RE.match(vector)
+    if m is None or not _SWIZZLE_RE.match(sw):
+        return None
+    scalar = {"": "float", "i": "int", "u": "uint", "b": "bool"}[m.group(1)]
+    return Type(scalar if len(sw) == 1 else f"{m.group(1)}vec{len(sw)}")
+
+
 def typer_of(a: Analysis) -> Typer:
     """The pass's :class:`Typer`, made once per analysis (three rules read it)."""
     t = a.__dict__.get("_typer")
