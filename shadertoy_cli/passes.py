@@ -43,8 +43,18 @@ PASS_FILES: dict[str, tuple[PassKind, str]] = {
     "Image": (PassKind.IMAGE, "image.glsl"),
     "Sound": (PassKind.SOUND, "sound.glsl"),
 }
-#: The site's render order each frame.
+#: The site's render order each frame when nothing says otherwise. The site draws Sound first
+#: (once), then the buffers in the order its JSON lists them, then Cube A, then Image; a
+#: shader folder gives the buffers' order in shadertoy.toml (``order``).
 RENDER_ORDER = ("Sound", *BUFFERS, CUBE_A, "Image")
+
+
+def render_order(buffer_order: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """RENDER_ORDER with the buffers in ``buffer_order`` first, in that order, then any other
+    buffer in A-D order."""
+    buffers = tuple(buffer_order) + tuple(b for b in BUFFERS if b not in buffer_order)
+    return ("Sound",) + buffers + (CUBE_A, "Image")
+
 
 #: The width and height of each face of Cube A: the site renders it at 1024x1024.
 CUBE_SIZE = 1024
@@ -107,3 +117,19 @@ class Pass:
     @property
     def sampler_types(self) -> tuple[str, ...]:
         return tuple(c.sampler_type if c else "sampler2D" for c in self.channels)
+
+
+def sound_input_problem(ch: ChannelInput) -> str | None:
+    """Why the site's Sound pass cannot read ``ch``, or None when it can.
+
+    The site renders the Sound pass once, before any frame, binding only its texture inputs
+    (effect.js ``iRenderSound``; a volume is bound but declared ``sampler2D`` there, so it reads
+    black). Buffers, Cube A, the keyboard, cubemaps and media are never bound in it."""
+    if ch.kind is InputKind.TEXTURE:
+        return None
+    what = {InputKind.BUFFER: f"{ch.source} (a buffer)", InputKind.KEYBOARD: "the keyboard",
+            InputKind.CUBEMAP: "Cube A" if ch.source == "Cube A" else "a cubemap",
+            InputKind.VOLUME: "a volume", InputKind.UNAVAILABLE: f"{ch.source} media"}[ch.kind]
+    return (f"the Sound pass cannot read {what}: the site renders Sound once, before any "
+            "frame, and binds only textures there (a volume is declared sampler2D and reads "
+            "black); bind a texture or read it in another pass")

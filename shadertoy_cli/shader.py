@@ -14,7 +14,7 @@ from pathlib import Path
 from shadertoy_cli.chapters import ChapterMeta, find_chapter, read_chapter_meta
 from shadertoy_cli.errors import InputError, ShaderNotFound
 from shadertoy_cli.manifest import ShaderManifest, load_shader_manifest
-from shadertoy_cli.passes import PASS_FILES, RENDER_ORDER, Pass, PassKind
+from shadertoy_cli.passes import PASS_FILES, Pass, PassKind, render_order
 
 #: A shader file larger than this is refused (the site's editor would choke long before).
 MAX_SOURCE_BYTES = 1 << 20
@@ -48,9 +48,14 @@ class Shader:
     def common(self) -> Pass | None:
         return self.passes.get("Common")
 
+    @property
+    def buffer_order(self) -> tuple[str, ...]:
+        """The buffers' draw order the shader gives (shadertoy.toml's ``order``), or ()."""
+        return tuple(self.manifest.order) if self.manifest is not None else ()
+
     def in_render_order(self) -> list[Pass]:
         """Passes that draw, in the order the site draws them each frame."""
-        return [self.passes[n] for n in RENDER_ORDER if n in self.passes]
+        return [self.passes[n] for n in render_order(self.buffer_order) if n in self.passes]
 
 
 def read_source(path: Path) -> str:
@@ -78,7 +83,13 @@ def read_source(path: Path) -> str:
                          column=col) from None
     if not text.strip():
         raise InputError("empty shader file", path=path)
-    return text.replace("\r\n", "\n")
+    return normalise_newlines(text)
+
+
+def normalise_newlines(text: str) -> str:
+    """CRLF and a lone CR as LF: ANGLE (and glslang) count a CR as a line end, so a file with
+    CR-only line endings has as many lines there as LFs would give it."""
+    return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
 def load_folder(folder: Path) -> Shader:
@@ -91,6 +102,11 @@ def load_folder(folder: Path) -> Shader:
             channels = manifest.channels.get(name, (None,) * 4) if manifest else (None,) * 4
             passes[name] = Pass(name, kind, read_source(f), str(f), channels)
     if manifest:
+        for name in manifest.order:
+            if name not in passes:
+                toml = folder / "shadertoy.toml"
+                raise InputError(f"order names {name}, but there is no {PASS_FILES[name][1]}",
+                                 path=str(toml), line=_order_line(toml))
         for name in manifest.channels:
             if name not in passes:
                 raise InputError(f"binds channels of {name}, but there is no "
@@ -102,6 +118,15 @@ def load_folder(folder: Path) -> Shader:
     if title is None and manifest:
         title = manifest.meta.get("name")
     return Shader(passes, str(folder), title, manifest, chapter)
+
+
+def _order_line(toml: Path) -> int | None:
+    import re
+
+    for i, line in enumerate(toml.read_text(encoding="utf-8").splitlines(), 1):
+        if re.match(r"\s*order\s*=", line):
+            return i
+    return None
 
 
 def locate(spec: str | os.PathLike[str], base: Path | None = None) -> Path:

@@ -144,7 +144,7 @@ def test_lint_uses_the_glslang_extra_and_agrees_with_the_corpus(venv):
     assert p.returncode == 1
     lines = [x for x in p.stdout.splitlines() if x and not x.startswith("    ")]
     assert lines == (CORPUS / "expected.txt").read_text(encoding="utf-8").splitlines()
-    assert p.stderr == "28 shaders checked: 32 errors, 1 warning\n"
+    assert p.stderr == "35 shaders checked: 39 errors, 2 warnings\n"
 
 
 def test_the_sdist_carries_the_chapters_and_builds_the_same_wheel(venv, src, tmp_path):

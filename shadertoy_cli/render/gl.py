@@ -16,22 +16,22 @@ import ctypes
 import os
 import re
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, cast
 
 import numpy as np
 
-from shadertoy_cli.media import textures as inputs_mod
 from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputError
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, CUBE_SIZE, SOUND_BLOCK, ChannelInput,
-                                  InputKind, Pass, PassKind)
+                                  InputKind, Pass, PassKind, sound_input_problem)
+from shadertoy_cli.render.channels import (detach, load_texture, make_sampler, texture_key,
+                                           unbound_texture)
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import VERTEX_SHADER, Assembled, assemble, check_entry_point
 from shadertoy_cli.uniforms import BY_NAME, PassContext, values_for
 
 #: Debian packages that provide EGL + Mesa's llvmpipe.
 GL_PACKAGES = "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1"
-GL_SRGB8_ALPHA8 = 0x8C43
 
 # Mesa: "0:12(5): error: ..."; also NVIDIA "0(12) : error C0000: ..."
 _MESA_RE = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(preprocessor\s+)?(error|warning)\s*:\s*(.*)$")
@@ -105,7 +105,8 @@ def parse_gl_log(log: str, assembled: Assembled) -> list[Diagnostic]:
     for raw in log.splitlines():
         m = _MESA_RE.match(raw)
         if m:
-            line, sev, msg = int(m.group(2)), m.group(5), m.group(6)
+            line = assembled.physical_line(int(m.group(2)), int(m.group(1)))
+            sev, msg = m.group(5), m.group(6)
             col: int | None = mesa_column(assembled.source_line(line), int(m.group(3)))
             if m.group(4):  # Mesa's preprocessor gives the directive's end: find the name
                 named = re.search(r"\bmacro (\w+)", msg)
@@ -259,7 +260,8 @@ class Renderer(GLOwner):
             raise CompileError(problems)
         errors: list[Diagnostic] = []
         for p in drawn:
-            assembled = assemble(p, self.shader.common, zero_init=self.zero_init)
+            assembled = assemble(p, self.shader.common, zero_init=self.zero_init,
+                                 driver=True)
             try:
                 prog = self._compile(assembled)
             except CompileError as e:
@@ -304,6 +306,7 @@ class Renderer(GLOwner):
                 pg.bindings.append((i, ch))
         self.keyboard = self._keep(self.ctx.texture((256, 3), 1, dtype="f1"))
         self.keyboard.filter = (self._gl.NEAREST, self._gl.NEAREST)
+        self._unbound = unbound_texture(self.ctx)
         self._prime()
 
     def _prime(self) -> None:
@@ -322,6 +325,7 @@ class Renderer(GLOwner):
             else:
                 self.fbo.use()
             pg.prime_vao.render(self._gl.TRIANGLES)
+            detach(self._unbound)
             self.finish()
 
     def _double(self, size: tuple[int, int], dtype: str) -> _Target:
@@ -348,55 +352,15 @@ class Renderer(GLOwner):
         return _Target(texs, [])
 
     def _load_texture(self, ch: ChannelInput) -> None:
-        key = f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
-        if key in self._textures:
-            return
-        ctx = self.ctx
-        if ch.kind is InputKind.TEXTURE:
-            a = inputs_mod.read_rgba(ch.source)
-            if ch.sampler.vflip:
-                a = a[::-1]  # the site's default: row 0 of the file is the top (v = 1)
-            h, w = a.shape[:2]
-            if a.dtype == np.uint8:
-                tex = ctx.texture((w, h), 4, np.ascontiguousarray(a).tobytes(),
-                                  internal_format=GL_SRGB8_ALPHA8 if ch.sampler.srgb else None)
-            else:
-                tex = ctx.texture((w, h), 4, np.ascontiguousarray(a, np.float32).tobytes(),
-                                  dtype="f4")
-            res = (float(w), float(h), 1.0)
-        elif ch.kind is InputKind.CUBEMAP:
-            faces = inputs_mod.cubemap_faces(ch.source)
-            n = faces[0].shape[0]
-            if ch.sampler.vflip:
-                faces = [f[::-1] for f in faces]
-            if faces[0].dtype == np.uint8:
-                tex = ctx.texture_cube((n, n), 4, b"".join(f.tobytes() for f in faces))
-            else:
-                tex = ctx.texture_cube((n, n), 4, b"".join(
-                    np.ascontiguousarray(f, np.float32).tobytes() for f in faces), dtype="f4")
-            res = (float(n), float(n), 1.0)
-        else:  # volume
-            v = inputs_mod.read_volume(ch.source)
-            d, h, w, c = v.shape
-            tex = ctx.texture3d((w, h, d), c, v.tobytes(),
-                                dtype="f1" if v.dtype == np.uint8 else "f4")
-            res = (float(w), float(h), float(d))
-        self._keep(tex)
-        if ch.sampler.filter == "mipmap":
-            tex.build_mipmaps()
-        self._textures[key] = (tex, res)
+        key = texture_key(ch)
+        if key not in self._textures:
+            tex, res = load_texture(self.ctx, ch)
+            self._textures[key] = (self._keep(tex), res)
 
     def _sampler(self, s: Any, cube_or_3d: bool) -> Any:
-        gl = self._gl
         key = (s.filter, s.wrap, cube_or_3d)
         if key not in self._samplers:
-            filt = {"nearest": (gl.NEAREST, gl.NEAREST), "linear": (gl.LINEAR, gl.LINEAR),
-                    "mipmap": (gl.LINEAR_MIPMAP_LINEAR, gl.LINEAR)}[s.filter]
-            rep = s.wrap == "repeat"
-            smp = self.ctx.sampler(filter=filt, repeat_x=rep, repeat_y=rep, repeat_z=rep)
-            if cube_or_3d and s.wrap == "clamp":
-                smp.repeat_z = False
-            self._samplers[key] = self._keep(smp)
+            self._samplers[key] = self._keep(make_sampler(self.ctx, s, cube_or_3d))
         return self._samplers[key]
 
     # -- frames ------------------------------------------------------------------------------
@@ -414,8 +378,7 @@ class Renderer(GLOwner):
                 tex = self.keyboard
                 res[i] = (256.0, 3.0, 1.0)
             else:
-                key = f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
-                tex, res[i] = self._textures[key]
+                tex, res[i] = self._textures[texture_key(ch)]
             tex.use(location=i)
             sampler = ch.sampler
             if ch.kind is InputKind.KEYBOARD:
@@ -430,7 +393,7 @@ class Renderer(GLOwner):
             if f"iCh{i}.size" in prog:
                 prog[f"iCh{i}.size"].value = res[i]
             if f"iCh{i}.loaded" in prog:
-                prog[f"iCh{i}.loaded"].value = 1 if res[i][0] > 0 else 0
+                prog[f"iCh{i}.loaded"].value = 1 if any(j == i for j, _ in pg.bindings) else 0
         return PassContext(self.width, self.height, tuple(res))
 
     def _set_uniforms(self, prog: Any, kind: PassKind, inputs: FrameInputs,
@@ -461,6 +424,7 @@ class Renderer(GLOwner):
                 target.fbos[back].use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
+                detach(self._unbound)
                 self.finish()
                 target.front = back
                 if target.mipmaps:
@@ -469,6 +433,7 @@ class Renderer(GLOwner):
                 self.fbo.use()
                 self.ctx.viewport = (0, 0, self.width, self.height)
                 pg.vao.render(gl.TRIANGLE_STRIP)
+                detach(self._unbound)
                 self.finish()
 
     def _draw_cube(self, pg: _PassGL, inputs: FrameInputs, pctx: PassContext) -> None:
@@ -491,6 +456,7 @@ class Renderer(GLOwner):
             self.finish()
             self._face_fbo.read_into(self._face_buf, components=4, dtype="f2")
             target.textures[back].write(face, self._face_buf)
+        detach(self._unbound)
         target.front = back
         if target.mipmaps:
             target.texture.build_mipmaps()
@@ -527,13 +493,28 @@ class SoundRenderer(GLOwner):
             problem = check_entry_point(sound)
             if problem is not None:
                 raise CompileError([problem])
-            self.assembled = assemble(sound, shader.common)
+            for i, ch in enumerate(sound.channels):
+                refused = sound_input_problem(ch) if ch is not None else None
+                if refused is not None:
+                    raise InputError(f"iChannel{i}: {refused}", path=sound.path)
+            self.assembled = assemble(sound, shader.common, driver=True)
             self.program = self._keep(compile_program(self.ctx, self.assembled))
             quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4")
             self.vbo = self._keep(self.ctx.buffer(quad.tobytes()))
             self.vao = self._keep(self.ctx.vertex_array(self.program, [(self.vbo, "2f", "pos")]))
             self.tex = self._keep(self.ctx.texture((SOUND_BLOCK, SOUND_BLOCK), 4, dtype="f1"))
             self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.tex]))
+            # its textures, bound like any pass's, with iChannelResolution (iRenderSound)
+            self.bindings = []
+            res = [(0.0, 0.0, 0.0)] * 4
+            for i, ch in enumerate(sound.channels):
+                if ch is None:
+                    continue
+                tex, res[i] = load_texture(self.ctx, ch)
+                smp = make_sampler(self.ctx, ch.sampler, False)
+                self.bindings.append((i, self._keep(tex), self._keep(smp)))
+            self.resolutions = tuple(res)
+            self._unbound = unbound_texture(self.ctx)
             # the machine code made now, not in block 0 (as Renderer._prime)
             nothing = self._keep(self.ctx.buffer(np.zeros(6, "f4").tobytes()))
             self.fbo.use()
@@ -547,13 +528,23 @@ class SoundRenderer(GLOwner):
     def block(self, index: int, inputs: FrameInputs) -> np.ndarray:
         """Block ``index`` as (512*512, 4) bytes: sample k of the block is texel (k % 512, k // 512)."""
         offset = index * SOUND_BLOCK * SOUND_BLOCK
-        pctx = PassContext(SOUND_BLOCK, SOUND_BLOCK, sample_offset=offset)
-        for name, value in values_for(PassKind.SOUND, inputs, pctx).items():
+        pctx = PassContext(SOUND_BLOCK, SOUND_BLOCK, self.resolutions, sample_offset=offset)
+        values = values_for(PassKind.SOUND, inputs, pctx)
+        date = cast("tuple[float, float, float, float]", values["iDate"])
+        values["iDate"] = (*date[:3], float(int(date[3])))  # iRenderSound's iDate has no ms
+        for name, value in values.items():
             if name in self.program:
                 _write_uniform(self.program[name], name, value)
+        for i, tex, smp in self.bindings:
+            tex.use(location=i)
+            smp.use(location=i)
+        for i in range(4):
+            if f"iChannel{i}" in self.program:
+                self.program[f"iChannel{i}"].value = i
         self.fbo.use()
         self.ctx.viewport = (0, 0, SOUND_BLOCK, SOUND_BLOCK)
         self.vao.render(self._gl.TRIANGLE_STRIP)
+        detach(self._unbound)
         self.finish()
         data = self.fbo.read(components=4, dtype="f1")
         return np.frombuffer(data, np.uint8).reshape(SOUND_BLOCK * SOUND_BLOCK, 4)

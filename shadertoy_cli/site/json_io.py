@@ -24,7 +24,7 @@ from typing import Any
 from shadertoy_cli.errors import InputError, OutputError, format_message
 from shadertoy_cli.manifest import MANIFEST_NAME, OFFLINE_MEDIA, ShaderManifest, dump_manifest
 from shadertoy_cli.passes import (BUFFERS, CUBE_A, PASS_FILES, ChannelInput, InputKind, PassKind,
-                                  Sampler)
+                                  Sampler, render_order, sound_input_problem)
 from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, load_folder
 
 MAX_JSON_BYTES = 16 << 20
@@ -48,7 +48,8 @@ _PASS_TYPES = {"image": PassKind.IMAGE, "buffer": PassKind.BUFFER, "common": Pas
                "sound": PassKind.SOUND, "cubemap": PassKind.CUBEMAP}
 _CTYPES = ("texture", "cubemap", "volume", "buffer", "keyboard") + OFFLINE_MEDIA
 #: renderpass order of an export: the site lists Image first (it is pass 0 of every shader),
-#: then the tabs in the order they were added; we use the order of the site's tab menu.
+#: then the tabs in the order they were added; we use the order of the site's tab menu, with
+#: the buffers in the shader's draw order (the site draws them in the order listed).
 EXPORT_ORDER = ("Image", "Common", *BUFFERS, CUBE_A, "Sound")
 _CONTROL_RE = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
 
@@ -71,6 +72,8 @@ class SiteShader:
     channels: dict[str, tuple[ChannelInput | None, ...]] = field(default_factory=dict)
     media: list[MediaRef] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    #: the buffers in the order the JSON lists them: the order the site draws them
+    order: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -276,6 +279,8 @@ def parse_shader(shader: dict, origin: str) -> SiteShader:
             raise c.fail(f"{where}.code", f"is empty ({name} pass)")
         out.code[name] = code
         pending.append((name, i, rp))
+        if name in BUFFERS:
+            out.order += (name,)
     if "Image" not in out.code and "Sound" not in out.code:
         raise c.fail("renderpass", "has no Image pass")
     media: dict[str, MediaRef] = {}
@@ -301,7 +306,12 @@ def parse_shader(shader: dict, origin: str) -> SiteShader:
                 raise c.fail(f"{iw}.channel", f"channel {ch} is already bound by "
                              f"{where}.inputs[{taken[ch]}]")
             taken[ch] = j
-            slots[ch] = _input(c, inp, iw, media, out.notes)
+            got = _input(c, inp, iw, media, out.notes)
+            problem = sound_input_problem(got) if name == "Sound" else None
+            if problem is not None:
+                out.notes.append(f"{iw}: left out: {problem}")
+                continue
+            slots[ch] = got
         if any(slots):
             out.channels[name] = tuple(slots)
     out.media = list(media.values())
@@ -498,7 +508,7 @@ def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
             target = tmp / rel
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(src, target)
-        man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta))
+        man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta), order=site.order)
         (tmp / MANIFEST_NAME).write_text(dump_manifest(man, tmp), encoding="utf-8")
         load_folder(tmp)  # what we wrote must load (guards the manifest writer too)
         if dest.is_dir() and any(dest.iterdir()):
@@ -589,7 +599,8 @@ def shader_to_json(shader: Shader, fallback_name: str = "") -> dict[str, Any]:
         else [],
     }
     passes = []
-    for name in EXPORT_ORDER:
+    buffers = render_order(shader.buffer_order)[1:5]
+    for name in EXPORT_ORDER[:2] + buffers + EXPORT_ORDER[6:]:
         p = shader.passes.get(name)
         if p is None:
             continue
