@@ -19,9 +19,10 @@ from shadertoy_cli.checks import rules as checks
 from shadertoy_cli.frame import MAX_SIZE, FrameInputs
 from shadertoy_cli.passes import CUBE_SIZE
 from shadertoy_cli.render import worker as workers
+from shadertoy_cli.render.worker import warm_up  # noqa: F401  (public here too)
 from shadertoy_cli.render.plan import InOrder, frames_per_reply, hand_back, plan_frames
 from shadertoy_cli.render.protocol import (Block, Compiled, Done, Drawn, Frame, FramesRequest,
-                                           Info, InfoRequest, Reply, SoundRequest, WarmUp)
+                                           Info, InfoRequest, Reply, SoundRequest)
 from shadertoy_cli.shader import Shader
 
 #: Default limit for the GL work of one frame, in seconds.
@@ -59,16 +60,6 @@ def _expect(msg: Reply, kind: type) -> Any:
         raise errors.ShadertoyError(f"internal error: the GL worker sent {type(msg).__name__} "
                                     f"where {kind.__name__} was due")
     return msg
-
-
-def warm_up() -> None:
-    """Start the shared worker and have it make its GL context now, without waiting for it:
-    the context is made while the caller loads and checks its shader, and the first job after
-    uses it. A failure is reported by that job."""
-    try:
-        workers.shared().send(WarmUp())
-    except errors.ShadertoyError:
-        pass  # the worker died already: the next job starts another and says why
 
 
 def _compile_late(limit: float | None, what: str = "every pass") -> str:

@@ -344,3 +344,15 @@ def drop_shared() -> None:
 
 
 atexit.register(drop_shared)
+
+
+def warm_up() -> None:
+    """Start the shared worker and have it make its GL context now, without waiting for it:
+    the context is made while the caller loads and checks its shader, and the first job after
+    uses it. A failure is reported by that job. This module imports neither numpy nor
+    moderngl, so a caller can start the worker before its own heavy imports."""
+    try:
+        shared().send(WarmUp())
+    except ShadertoyError:
+        pass  # the worker died already: the next job starts another and says why
+
