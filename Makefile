@@ -34,6 +34,7 @@ demo: setup
 	@$(PY) scripts/demo.py $(OUT)
 
 test: setup browser-deps
+	@$(PY) -m mypy
 	@$(PY) -m pytest -q $(PYTEST_ARGS)
 
 bench: setup
