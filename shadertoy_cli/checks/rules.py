@@ -24,13 +24,12 @@ case that triggers it (a file in ``tests/lint_corpus/broken/`` with its line in
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import re
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Iterator, Literal
+from typing import Iterator
 
 from shadertoy_cli.checks import limits
+from shadertoy_cli.checks.registry import RULES, Context, Rule, rule, rule_list  # noqa: F401
 from shadertoy_cli.checks.analysis import Analysis, blank_spans, declaration_head, is_word
 from shadertoy_cli.errors import CompileError, Diagnostic
 from shadertoy_cli.passes import ENTRY_POINTS, Pass, PassKind
@@ -38,53 +37,6 @@ from shadertoy_cli.checks.preprocessor import KEYWORD_RE, NAME_RE
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import check_entry_point
 from shadertoy_cli.uniforms import uniforms_for
-
-Severity = Literal["error", "warning"]
-
-
-@dataclass(frozen=True)
-class Context:
-    """Where a pass's code is compiled: what a rule reads besides the code itself."""
-
-    shader: Shader | None  # the shader the pass belongs to (None: the pass on its own)
-    headers: tuple[Pass, ...]  # the passes whose header the code is compiled under
-    common: Analysis | None = None  # Common's code, compiled before this pass's (ST012, ST013)
-
-
-Check = Callable[[Analysis, Context], Iterable[Diagnostic]]
-
-
-@dataclass(frozen=True)
-class Rule:
-    """One of the site's rules: its code, severity, words, and the function that checks it."""
-
-    code: str  # "ST001"
-    severity: Severity  # of every diagnostic it reports
-    summary: str  # one line: --help and SARIF's shortDescription
-    description: str  # what the site does, one line of Markdown: the check's docstring
-    check: Check
-    #: checked only for a shader whose manifest binds its channels (lint; not render)
-    needs_manifest: bool = False
-
-
-#: The site's rules, in the order they are defined here (by code).
-RULES: list[Rule] = []
-
-
-def rule(code: str, severity: Severity, summary: str, *,
-         needs_manifest: bool = False) -> Callable[[Check], Check]:
-    """Register the decorated function as the check of rule ``code``."""
-    def register(check: Check) -> Check:
-        description = " ".join((inspect.getdoc(check) or "").split())
-        RULES.append(Rule(code, severity, summary, description, check, needs_manifest))
-        return check
-    return register
-
-
-def rule_list() -> str:
-    """One line per rule, ``ST001  error    summary``, for ``--help``."""
-    return "\n".join(f"{r.code}  {r.severity:<7}  {r.summary}" for r in RULES)
-
 
 MANIFEST = "shadertoy.toml"
 
@@ -415,7 +367,7 @@ def global_input(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
 
 
 # ST016-ST023 (what ANGLE refuses beyond these): registered here, after ST015
-from shadertoy_cli.checks import webgl_rules  # noqa: E402,F401
+from shadertoy_cli.checks import webgl_rules  # noqa: E402,F401  (registers ST016 on)
 
 
 # --- running them ---------------------------------------------------------------------------

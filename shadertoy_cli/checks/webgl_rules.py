@@ -12,7 +12,7 @@ from typing import Iterator
 
 from shadertoy_cli.checks import typed
 from shadertoy_cli.checks.analysis import Analysis
-from shadertoy_cli.checks.rules import Context, rule
+from shadertoy_cli.checks.registry import Context, rule
 from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.uniforms import uniforms_for
 

@@ -42,6 +42,7 @@ sys.path.insert(0, str(ROOT))
 
 from browser import WebGL, uniforms_js  # noqa: E402
 import passes  # noqa: E402
+from pictures import save_side_by_side  # noqa: E402
 
 from shadertoy_cli.lint import engine as lint  # noqa: E402
 from shadertoy_cli.chapters import list_chapters  # noqa: E402
@@ -115,18 +116,6 @@ def metrics(a: np.ndarray, b: np.ndarray) -> tuple[int, float, float, float]:
     at_edge = float(100.0 * np.mean(edge[bad])) if bad.any() else 0.0
     return (int(d.max()), float(np.sqrt(np.mean(d.astype(np.float64) ** 2))),
             float(100.0 * np.mean(bad)), at_edge)
-
-
-def save_side_by_side(path: Path, ours: np.ndarray, webgl: np.ndarray) -> None:
-    from PIL import Image
-
-    d = np.abs(ours.astype(np.int16) - webgl.astype(np.int16))
-    diff = np.clip(d * 16, 0, 255).astype(np.uint8)
-    diff[..., 3] = 255
-    gap = np.full((ours.shape[0], 4, 4), 255, np.uint8)
-    img = np.concatenate([ours, gap, webgl, gap, diff], axis=1)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(img[..., :3]).save(path)
 
 
 def site_source(asm: Assembled) -> str:

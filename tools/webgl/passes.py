@@ -87,7 +87,7 @@ def targets() -> list[tuple[str, Path]]:
 
 
 def _side_by_side(path: Path, ours: np.ndarray, theirs: np.ndarray) -> None:
-    from compare import save_side_by_side
+    from pictures import save_side_by_side
 
     save_side_by_side(path, ours, theirs)
 
