@@ -8,8 +8,8 @@ import os
 import numpy as np
 
 from shadertoy_cli.media import output
-from shadertoy_cli.chapters import list_chapters
-from shadertoy_cli.errors import ShadertoyError, UsageError
+from shadertoy_cli.chapters import require_chapters
+from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import single_frame
 from shadertoy_cli.render.api import render_frame
 from shadertoy_cli.shader import load_folder
@@ -29,9 +29,7 @@ def contact_sheet(path: str, *, size: tuple[int, int] = (320, 180), columns: int
         raise UsageError(f"{path!r}: a contact sheet is a PNG or JPEG (.png, .jpg, .jpeg), not "
                          f"{ext or 'a file without an extension'}")
     output.check_target(output.OutputSpec(path, "still", ext))
-    chapters = list_chapters()
-    if not chapters:
-        raise ShadertoyError("no chapters found")
+    chapters = require_chapters()
     w, h = size
     rows = math.ceil(len(chapters) / columns)
     sheet = Image.new("RGB", (columns * (w + GAP) + GAP, rows * (h + LABEL_H + GAP) + GAP), BG)

@@ -7,9 +7,11 @@ Pure: strings in, strings out; never imports moderngl. The renderer and the lint
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 
+from shadertoy_cli import driver as driver_mod
 from shadertoy_cli import glsl
 from shadertoy_cli.errors import Diagnostic
 from shadertoy_cli.passes import ENTRY_POINTS, SOUND_BLOCK, Pass, PassKind
@@ -23,6 +25,23 @@ PREFIX = (
     "precision mediump sampler3D;\n"
     "#endif\n"
 )
+
+#: What the renderer puts right after the site's prefix for a desktop driver (never for lint,
+#: which judges the site's own text). The prefix leaves ``sampler2D`` and ``samplerCube`` at the
+#: ES default, lowp, and ``sampler3D`` mediump; WebGL2 returns texels at full precision anyway
+#: (SwiftShader and ANGLE's desktop backends), but Mesa's llvmpipe honours them and rounds every
+#: ``texture``/``texelFetch`` result to a 16-bit float (7076.65 reads 7076, 0.1 reads 0.099976).
+#: llvmpipe also converts a ``mediump``/``lowp`` int to a 16-bit float (``float(i)`` of 707600
+#: is inf), where WebGL2 keeps full precision; user ``mediump``/``lowp`` floats are not lowered,
+#: but making every qualifier ``highp`` covers both (measured: tools/webgl probes
+#: ``mediump_int``, ``precision_feedback``, ``volume_precision``).
+DRIVER_PRELUDE = (
+    "#define lowp highp\n"
+    "#define mediump highp\n"
+    "precision highp sampler2D; precision highp samplerCube; precision highp sampler3D;\n"
+)
+
+_LINE_DIRECTIVE_RE = re.compile(r"^[ \t]*#[ \t]*line[ \t]+(\d+)(?:[ \t]+(\d+))?")
 
 #: The full-screen vertex shader (the site draws a quad covering the target).
 VERTEX_SHADER = (
@@ -161,6 +180,25 @@ class Assembled:
                 return seg.path, user_line, column
         return self.wrapper_path, None, None
 
+    def physical_line(self, line: int, string: int = 0) -> int:
+        """The line of the assembled source a compiler means by ``line`` (of source string
+        ``string``): the same, unless the user's code has ``#line`` directives, which renumber
+        the lines after them (the compiler then counts from the directive's number)."""
+        if "#line" not in self.source:
+            return line
+        matches = []
+        logical, current = 1, 0
+        for physical, text in enumerate(self.source.split("\n"), 1):
+            m = _LINE_DIRECTIVE_RE.match(text)
+            if (logical, current) == (line, string):
+                matches.append(physical)
+            if m:
+                logical, current = int(m.group(1)), int(m.group(2) or current)
+                continue
+            logical += 1
+        user = [p for p in matches if self.locate(p)[1] is not None]
+        return (user or matches or [line])[-1]
+
     def source_line(self, line: int) -> str:
         """Line ``line`` (1-based) of the assembled source."""
         lines = self.source.split("\n")
@@ -204,12 +242,15 @@ def assemble(
     *,
     hw_performance: int = 1,
     zero_init: bool = True,
+    driver: bool = False,
 ) -> Assembled:
     """The fragment source the site compiles for ``pass_``, with Common pasted in.
 
     ``zero_init`` adds initialisers to uninitialised variables (see :mod:`shadertoy_cli.glsl`);
-    it never changes line numbers."""
-    head = PREFIX + header(pass_.kind, pass_.sampler_types, hw_performance)
+    it never changes line numbers. ``driver`` adds what a desktop driver needs to compute what
+    WebGL2 computes (:data:`DRIVER_PRELUDE`); the renderer sets it, lint never does."""
+    prelude = DRIVER_PRELUDE if driver else ""
+    head = PREFIX + prelude + header(pass_.kind, pass_.sampler_types, hw_performance)
     segments: list[Segment] = []
     parts = [head]
     line = head.count("\n") + 1
@@ -218,11 +259,18 @@ def assemble(
         sources.append(common)
     sources.append(pass_)
     for src in sources:
+        if "\r" in src.code:  # ANGLE counts a CR as a line end (code not read from a file)
+            src = dataclasses.replace(src, code=src.code.replace("\r\n", "\n").replace(
+                "\r", "\n"))
         code = src.code
         insertions: tuple[glsl.Insertion, ...] = ()
-        if zero_init:
-            code, ins = glsl.zero_init(code)
-            insertions = tuple(ins)
+        if zero_init or driver:
+            ins = driver_mod.rename_insertions(code) if driver else []
+            ins += glsl.zero_init_insertions(code, values=zero_init)
+            if driver:
+                ins += driver_mod.clamp_insertions(code)
+            code, made = glsl.apply_insertions(code, ins)
+            insertions = tuple(made)
         text = code if code.endswith("\n") else code + "\n"
         segments.append(Segment(line, _line_count(src.code), src.path, insertions, src.code))
         parts.append(text)
@@ -260,8 +308,23 @@ def check_entry_point(pass_: Pass) -> Diagnostic | None:
         return None
     name, signature = ENTRY_POINTS[pass_.kind]
     code = glsl.blank_comments(pass_.code)
-    if _signature_re(pass_.kind).search(code):
+    macros = glsl.object_macros(code) if "#" in code else {}
+    if name not in macros and _signature_re(pass_.kind).search(code):
         return None
+    if name in macros:
+        # `#define mainImage myEntry`: the site's main() (before this code) calls mainImage,
+        # which the pass then never defines; WebGL2 refuses to link it
+        m = re.search(rf"^[ \t]*#[ \t]*define[ \t]+({name})\b", code, re.M)
+        assert m is not None
+        line = code.count("\n", 0, m.start(1)) + 1
+        col = m.start(1) - (code.rfind("\n", 0, m.start(1)) + 1) + 1
+        return Diagnostic(
+            pass_.path, line, col, "error",
+            f"`{name}` is a macro here: the site's main() calls {name} before this code, so "
+            f"the pass must define `{signature}` under that name, not through a #define",
+            "ST004", pass_.code.split("\n")[line - 1])
+    if macros and _signature_re(pass_.kind).search(glsl.expand_object_macros(code, macros)[0]):
+        return None  # written through macros (`void mainImage(out W c, in V p)`)
     m = re.search(rf"\b{name}\s*\(", code)
     if m is None:
         return Diagnostic(

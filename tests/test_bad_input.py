@@ -199,8 +199,9 @@ CASES = [
               "refusing to replace it (-o - writes to standard output)"),
     bad("-o a directory", "render", "{t}/ok.glsl", "-o", "{t}/dir.png",
         first="{t}/dir.png: error: cannot write: is a directory"),
-    bad("-o into a missing folder", "render", "{t}/ok.glsl", "-o", "{t}/none/x.png",
-        first="{t}/none/x.png: error: cannot write: directory {t}/none does not exist"),
+    bad("-o under a file", "render", "{t}/ok.glsl", "-o", "{t}/keep.png/sub/x.png",
+        first="{t}/keep.png/sub/x.png: error: cannot write: cannot make folder "
+              "{t}/keep.png/sub: {t}/keep.png is not a directory"),
     bad("unknown extension", "render", "{t}/ok.glsl", "-o", "{t}/x.bmp", code=USAGE,
         first="Error: unknown output extension '.bmp' in '{t}/x.bmp' (use one of ..."),
     bad("contact sheet as BMP", "chapters", "sheet", "-o", "{t}/x.bmp", code=USAGE,

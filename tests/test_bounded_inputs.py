@@ -272,8 +272,7 @@ def test_a_scripted_history_shares_its_keyboard_textures():
     import pickle
 
     from shadertoy_cli.frame import single_frame
-    from shadertoy_cli.media.textures import keyboard_at
-    from shadertoy_cli.render.api import plan_frames
+    from shadertoy_cli.render.plan import keyboard_at, plan_frames
 
     shader = load_shader(Path(__file__).resolve().parent.parent / "shaders" / "keyboard")
     frames, emit = plan_frames(shader, [single_frame(frame=99_999)])

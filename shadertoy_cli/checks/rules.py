@@ -24,13 +24,12 @@ case that triggers it (a file in ``tests/lint_corpus/broken/`` with its line in
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import re
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Iterator, Literal
+from typing import Iterator
 
 from shadertoy_cli.checks import limits
+from shadertoy_cli.checks.registry import RULES, Context, Rule, rule, rule_list  # noqa: F401
 from shadertoy_cli.checks.analysis import Analysis, blank_spans, declaration_head, is_word
 from shadertoy_cli.errors import CompileError, Diagnostic
 from shadertoy_cli.passes import ENTRY_POINTS, Pass, PassKind
@@ -39,58 +38,12 @@ from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import check_entry_point
 from shadertoy_cli.uniforms import uniforms_for
 
-Severity = Literal["error", "warning"]
-
-
-@dataclass(frozen=True)
-class Context:
-    """Where a pass's code is compiled: what a rule reads besides the code itself."""
-
-    shader: Shader | None  # the shader the pass belongs to (None: the pass on its own)
-    headers: tuple[Pass, ...]  # the passes whose header the code is compiled under
-    common: Analysis | None = None  # Common's code, compiled before this pass's (ST012, ST013)
-
-
-Check = Callable[[Analysis, Context], Iterable[Diagnostic]]
-
-
-@dataclass(frozen=True)
-class Rule:
-    """One of the site's rules: its code, severity, words, and the function that checks it."""
-
-    code: str  # "ST001"
-    severity: Severity  # of every diagnostic it reports
-    summary: str  # one line: --help and SARIF's shortDescription
-    description: str  # what the site does, one line of Markdown: the check's docstring
-    check: Check
-    #: checked only for a shader whose manifest binds its channels (lint; not render)
-    needs_manifest: bool = False
-
-
-#: The site's rules, in the order they are defined here (by code).
-RULES: list[Rule] = []
-
-
-def rule(code: str, severity: Severity, summary: str, *,
-         needs_manifest: bool = False) -> Callable[[Check], Check]:
-    """Register the decorated function as the check of rule ``code``."""
-    def register(check: Check) -> Check:
-        description = " ".join((inspect.getdoc(check) or "").split())
-        RULES.append(Rule(code, severity, summary, description, check, needs_manifest))
-        return check
-    return register
-
-
-def rule_list() -> str:
-    """One line per rule, ``ST001  error    summary``, for ``--help``."""
-    return "\n".join(f"{r.code}  {r.severity:<7}  {r.summary}" for r in RULES)
-
-
 MANIFEST = "shadertoy.toml"
 
 _NON_ASCII_RE = re.compile(r"[^\x00-\x7f]")
 _ES1_RE = re.compile(r"\b(?:texture2D\w*|textureCube\w*|texture3D\w*|gl_FragColor|gl_FragData|"
                      r"varying|attribute|iGlobalTime)\b")
+_GL_STRUCT_RE = re.compile(r"struct\s+(gl_\w*)")
 _RESERVED_ID_RE = re.compile(r"\b(?:\w*__\w*|_?webgl_\w*|samplerExternalOES)\b")
 _CHANNEL_RE = re.compile(r"iCh(?:annel)?([0-3])\b")
 # (no leading \b in patterns run over whole files: it defeats re's literal-prefix search)
@@ -139,6 +92,7 @@ def _compiled_text(a: Analysis) -> str:
         if d.group().isascii() or not a.is_active(d.start()):
             continue
         km = KEYWORD_RE.match(d.group())
+        assert km is not None  # the pattern matches any string (every part is optional)
         if km.group(1) == "pragma":
             spans.append(d.span())
         elif km.group(1) == "define":
@@ -327,8 +281,15 @@ def unbound_channel(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
 @rule("ST010", "error", "identifier reserved by WebGL")
 def reserved_identifier(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     """an identifier containing `__` or starting with `webgl_`: ANGLE rejects them in WebGL,
-    where glslang only warns; `samplerExternalOES` as a name (a type ANGLE reserves)"""
+    where glslang only warns; `samplerExternalOES` as a name (a type ANGLE reserves); a struct
+    named `gl_...` (glslang refuses such functions and variables, not structs)"""
     st = a.statements
+    if "struct" in st and "gl_" in st:
+        for m in _GL_STRUCT_RE.finditer(a.active):
+            yield a.diag(m.start(1), "error", f"`{m.group(1)}`: names starting with `gl_` are "
+                         "reserved for WebGL's built-ins (the site says `reserved built-in "
+                         "name`), for structs as for functions and variables; rename it",
+                         "ST010")
     if "__" not in st and "webgl_" not in st and "samplerExternalOES" not in st:
         return
     seen: set[str] = set()
@@ -361,8 +322,9 @@ def extension(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
 @rule("ST012", "error", "expression too complex for WebGL (AST deeper than 256)")
 def expression_depth(a: Analysis, ctx: Context) -> list[Diagnostic]:
     """a statement whose syntax tree is deeper than ANGLE's 256 (`Expression too complex.`;
-    e.g. a sum of more than 250 `u.x * k` terms in a declaration)"""
-    return limits.complexity(a, ctx.common)
+    e.g. a sum of more than 250 `u.x * k` terms in a declaration), or statements nested too
+    deep in blocks, `if`, `for` and `while` (more than 252 blocks, 126 `if`s)"""
+    return limits.complexity(a, ctx.common) + limits.nesting(a)
 
 
 @rule("ST013", "error", "call stack too deep for WebGL (more than 256)")
@@ -402,6 +364,10 @@ def global_input(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
                      f"(`FRAGMENT varying {name} does not match any VERTEX varying`); use "
                      "mainImage's fragCoord (e.g. `fragCoord / iResolution.xy`) or a "
                      "global variable you assign instead", "ST015")
+
+
+# ST016-ST023 (what ANGLE refuses beyond these): registered here, after ST015
+from shadertoy_cli.checks import webgl_rules  # noqa: E402,F401  (registers ST016 on)
 
 
 # --- running them ---------------------------------------------------------------------------

@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 import re
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 from shadertoy_cli import __version__
 
@@ -44,15 +44,23 @@ _PASS_FILE_NAMES = {filename: name for name, (_, filename) in PASS_FILES.items()
 class LintResult:
     diagnostics: list[Diagnostic] = field(default_factory=list)
     shaders: int = 0  # shaders linted
+    #: the compiler whose verdict this is: "glslang" (glslangValidator) or "browser" (ANGLE)
+    engine: str = "glslang"
     #: indices in ``diagnostics`` of the errors that stopped a file from being checked at all
     #: (no such file, unreadable, not a shader): SARIF and github label them ``input``
     input_errors: set[int] = field(default_factory=set)
 
     def rule_of(self, index: int) -> str:
         """The rule a diagnostic is reported under: its check's code, ``input`` for a file that
-        could not be checked, else ``glslang`` (the compiler's own messages)."""
+        could not be checked, else the engine's (``glslang`` or ``webgl2``: the compiler's own
+        messages)."""
         d = self.diagnostics[index]
-        return d.code or (INPUT_RULE["id"] if index in self.input_errors else "glslang")
+        if d.code:
+            return d.code
+        if index in self.input_errors:
+            return INPUT_RULE_ID
+        rule: str = _COMPILER_RULES.get(self.engine, _COMPILER_RULES["glslang"])["id"]
+        return rule
 
     @property
     def errors(self) -> int:
@@ -92,26 +100,35 @@ def _walk(root: Path) -> Iterable[Path | Diagnostic]:
     try:
         with os.scandir(root) as it:
             entries = sorted(it, key=lambda e: e.name)
-    except OSError as e:
+    except OSError as err:
         yield Diagnostic(str(root), None, None, "error",
-                         f"cannot read directory: {e.strerror or e}")
+                         f"cannot read directory: {err.strerror or err}")
         return
     if any(e.name in _PASS_FILE_NAMES and _entry_is(e, "file") for e in entries):
         yield root
         return
-    for e in entries:
-        if e.name.startswith(".") or e.name in _SKIP_DIRS:
+    for entry in entries:
+        if entry.name.startswith(".") or entry.name in _SKIP_DIRS:
             continue
-        if _entry_is(e, "dir"):
-            yield from _walk(Path(e.path))
-        elif e.name.endswith(".glsl") and _entry_is(e, "file"):
-            yield Path(e.path)
+        if _entry_is(entry, "dir"):
+            yield from _walk(Path(entry.path))
+        elif entry.name.endswith(".glsl") and _entry_is(entry, "file"):
+            yield Path(entry.path)
+
+
+def _site_json(path: str) -> list[Shader]:
+    """Every shader of the site's JSON; the temporary folder it is imported into is gone when
+    this returns (lint needs only the code and the channel types, not the media files)."""
+    from shadertoy_cli.site.json_shader import open_site_json
+
+    with open_site_json(path, every=True, media=False) as shaders:
+        return shaders
 
 
 def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
-    """The shaders named by files, folders (searched recursively) and chapter names (as
-    :func:`~shadertoy_cli.shader.locate` finds them), each once; a diagnostic in place of each
-    that cannot be loaded."""
+    """The shaders named by files, folders (searched recursively), chapter names (as
+    :func:`~shadertoy_cli.shader.locate` finds them) and the site's JSON files (every shader in
+    each), each once; a diagnostic in place of each that cannot be loaded."""
     out: list[Shader | Diagnostic] = []
     seen: set[str] = set()
 
@@ -121,11 +138,16 @@ def collect(specs: Sequence[str]) -> list[Shader | Diagnostic]:
             return
         seen.add(k)
         try:
-            out.append(load())  # type: ignore[operator]
+            loaded = load()  # type: ignore[operator]
         except ShadertoyError as e:
             out.append(Diagnostic.from_error(e))
+        else:
+            out.extend(loaded if isinstance(loaded, list) else [loaded])
 
     for spec in specs:
+        if Path(spec).suffix.lower() == ".json" and not Path(spec).is_dir():
+            add(Path(spec), lambda spec=spec: _site_json(spec))
+            continue
         try:
             p = locate(spec)
         except ShadertoyError as e:
@@ -301,28 +323,58 @@ _NOT_IN_ANGLE_RE = re.compile(r"overloaded functions must have the same paramete
                               r"qualifiers|function return is not matching type|overloaded "
                               r"functions must have the same return precision")
 
-#: ``shared`` is a keyword of GLSL ES 3.10 that glslang also reserves in ES 3.00, where it is an
-#: ordinary name (ANGLE, WebGL2): glslang gets the source with each ``shared`` renamed to a name
-#: of the same length (columns and lines keep), and its messages get the name back
-_SHARED_RE = re.compile(r"\bshared\b")
-_SHARED_STANDINS = ("sh4red", "shar3d", "s_ared", "sha_ed")
+#: Names that are ordinary in WebGL2's GLSL ES 3.00 (ANGLE accepts them as variables and
+#: functions) but that glslang in ES 300 mode reserves: ``shared`` (a keyword of ES 3.10), the
+#: ``dmat`` types and cube-map-array samplers of desktop GLSL, and ES 3.10's built-in functions
+#: (measured by declaring each as a variable and as a function in both). glslang gets the source
+#: with each renamed to a name of the same length (columns and lines keep), and its messages get
+#: the names back.
+GLSLANG_RESERVED = ("shared", "dmat2", "dmat3", "dmat4",
+                    *(f"dmat{c}x{r}" for c in "234" for r in "234"),
+                    "samplerCubeArray", "isamplerCubeArray", "usamplerCubeArray",
+                    "samplerCubeArrayShadow", "textureGather", "textureGatherOffset",
+                    "textureGatherOffsets", "imageLoad", "imageStore", "memoryBarrier")
+_RESERVED_RE = re.compile(r"\b(" + "|".join(sorted(GLSLANG_RESERVED, key=len, reverse=True))
+                          + r")\b")
 
 
-def glslang_source(source: str) -> tuple[str, str | None]:
-    """The source glslang compiles for ``source``, and the stand-in for ``shared`` if any."""
-    if "shared" not in source or not _SHARED_RE.search(source):
-        return source, None
-    stand_in = next((x for x in _SHARED_STANDINS if x not in source), None)
-    if stand_in is None:
-        return source, None
-    return _SHARED_RE.sub(stand_in, source), stand_in
+def _stand_in(word: str, source: str) -> str | None:
+    for i in range(1, min(4, len(word))):
+        for ch in "0123456789":
+            cand = word[:-i] + ch * i
+            if cand not in source:
+                return cand
+    return None
 
 
-def _restore_names(messages: list[glslang.Message], stand_in: str | None) -> list[glslang.Message]:
-    if stand_in is None:
+def glslang_source(source: str) -> tuple[str, dict[str, str]]:
+    """The source glslang compiles for ``source``, and the stand-ins it uses (stand-in ->
+    name)."""
+    found = set(_RESERVED_RE.findall(source)) if any(
+        w in source for w in ("shared", "dmat", "CubeArray", "textureGather", "image",
+                              "memoryBarrier")) else set()
+    names: dict[str, str] = {}
+    for w in found:
+        s = _stand_in(w, source)
+        if s is not None:
+            names[w] = s
+    if not names:
+        return source, {}
+    return _RESERVED_RE.sub(lambda m: names.get(m.group(1), m.group(1)), source), {
+        v: k for k, v in names.items()}
+
+
+def _restore_names(messages: list[glslang.Message], stand_ins: dict[str, str]
+                   ) -> list[glslang.Message]:
+    if not stand_ins:
         return messages
-    return [dataclasses.replace(m, token=m.token.replace(stand_in, "shared"),
-                                text=m.text.replace(stand_in, "shared")) for m in messages]
+    out = []
+    for m in messages:
+        token, text = m.token, m.text
+        for s, w in stand_ins.items():
+            token, text = token.replace(s, w), text.replace(s, w)
+        out.append(dataclasses.replace(m, token=token, text=text))
+    return out
 
 
 def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagnostic]:
@@ -353,11 +405,19 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
         elif msg.token.startswith("non-constant global initializer"):
             text, tok = ("a global variable's initialiser must be a constant expression in "
                          "GLSL ES 3.00: assign it inside a function instead"), "="
+        elif msg.text.strip() == "missing #endif" and (opener := _unterminated_if(unit)):
+            a, offset = opener
+            d = a.diag(offset, msg.severity, "this conditional has no #endif: the rest of the "
+                       "code is inside it (the site says `unexpected end of file found in "
+                       "conditional block`); add the #endif", "")
+            out.append(dataclasses.replace(d, code=None))
+            continue
         elif msg.token:
             token = _OPERATORS.get(msg.token, msg.token)
             tok = tok or token
-            text = f"'{token}': {text}"
-        path, line, _ = unit.assembled.locate(msg.line or 0)
+            text = f"'{_escape(token)}': {text}"
+        path, line, _ = unit.assembled.locate(
+            unit.assembled.physical_line(msg.line or 0, msg.string))
         if line is None:
             out.append(Diagnostic(unit.pass_.path, None, None, msg.severity,
                                   f"in the site's code around the {unit.pass_.name} pass: {text}"))
@@ -366,6 +426,36 @@ def _compiler_diags(unit: _Unit, messages: list[glslang.Message]) -> list[Diagno
         out.append(Diagnostic(path, line, _column(src, tok), msg.severity,
                               text, None, src))
     return out
+
+
+_CONDITIONAL_RE = re.compile(r"[ \t]*#[ \t]*(if|ifdef|ifndef|endif)\b")
+
+
+def _unterminated_if(unit: _Unit) -> tuple[Analysis, int] | None:
+    """The outermost ``#if`` / ``#ifdef`` / ``#ifndef`` of the unit's code (Common first) that
+    no ``#endif`` closes: where ANGLE reports the missing #endif."""
+    for a in unit.analyses:
+        stack: list[int] = []
+        for d in a.directives:
+            m = _CONDITIONAL_RE.match(d.group())
+            if m is None:
+                continue
+            if m.group(1) == "endif":
+                if stack:
+                    stack.pop()
+            else:
+                stack.append(d.start() + d.group().index("#"))
+        if stack:
+            return a, stack[0]
+    return None
+
+
+_ESCAPES = {"\v": "\\v", "\f": "\\f", "\t": "\\t", "\r": "\\r", "\n": "\\n"}
+
+
+def _escape(token: str) -> str:
+    """A token as a message can show it: control characters written as escapes."""
+    return "".join(_ESCAPES.get(c, f"\\x{ord(c):02x}" if ord(c) < 32 else c) for c in token)
 
 
 def _merge(site: list[Diagnostic], compiled: list[Diagnostic]) -> list[Diagnostic]:
@@ -475,30 +565,39 @@ def _github_escape(text: str, prop: bool = False) -> str:
     return text
 
 
-#: SARIF's rule for glslang's own messages (they have no code)
-_GLSLANG_RULE = {"id": "glslang",
-                 "shortDescription": {"text": "GLSL ES 3.00 compile error (glslangValidator, "
-                                              "as the site's WebGL2 compiler reports it)"},
-                 "defaultConfiguration": {"level": "error"}}
+#: SARIF's rule of the compiler's own messages (they have no code), per engine
+_COMPILER_RULES: dict[str, dict[str, Any]] = {
+    "glslang": {"id": "glslang",
+                "shortDescription": {"text": "GLSL ES 3.00 compile error (glslangValidator, "
+                                             "as the site's WebGL2 compiler reports it)"},
+                "defaultConfiguration": {"level": "error"}},
+    "browser": {"id": "webgl2",
+                "shortDescription": {"text": "GLSL ES 3.00 compile error (the browser's WebGL2 "
+                                             "compiler, ANGLE, as the site sees it)"},
+                "defaultConfiguration": {"level": "error"}},
+}
 
 
 #: SARIF's rule for a file that could not be checked at all (missing, unreadable, not GLSL)
-INPUT_RULE = {"id": "input",
+INPUT_RULE_ID = "input"
+INPUT_RULE = {"id": INPUT_RULE_ID,
               "shortDescription": {"text": "the file or folder could not be read or loaded as "
                                            "a shader, so it was not checked"},
               "defaultConfiguration": {"level": "error"}}
 
 
-def _sarif_rules() -> list[dict]:
-    """SARIF's ``tool.driver.rules``: one per site rule, then glslang's, then input errors'."""
+def _sarif_rules(engine: str = "glslang") -> list[dict]:
+    """SARIF's ``tool.driver.rules``: one per site rule, then the compiler's, then input
+    errors'."""
     return [{"id": r.code, "shortDescription": {"text": r.summary},
              "fullDescription": {"text": r.description},
              "defaultConfiguration": {"level": r.severity}}
-            for r in checks.RULES] + [_GLSLANG_RULE, INPUT_RULE]
+            for r in checks.RULES] + [_COMPILER_RULES.get(engine, _COMPILER_RULES["glslang"]),
+                                      INPUT_RULE]
 
 
 def _sarif(result: LintResult) -> dict:
-    rules = _sarif_rules()
+    rules = _sarif_rules(result.engine)
     index = {r["id"]: i for i, r in enumerate(rules)}
     results = []
     for i, d in enumerate(result.diagnostics):

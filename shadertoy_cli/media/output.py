@@ -104,10 +104,53 @@ def is_pattern(target: str) -> bool:
 
 # --- atomic files ---------------------------------------------------------------------------
 
+def _missing_folders(parent: Path) -> tuple[Path, list[Path]]:
+    """The nearest existing ancestor of ``parent`` (itself when it exists), and the folders
+    below it that are missing, outermost first."""
+    missing: list[Path] = []
+    p = parent
+    while not p.exists() and not p.is_symlink() and p != p.parent:
+        missing.append(p)
+        p = p.parent
+    return p, missing[::-1]
+
+
+def make_folders(dest: str | os.PathLike[str]) -> list[Path]:
+    """Make the missing folders of ``dest``'s parent (only those); returns the ones made."""
+    dest = Path(dest)
+    parent = dest.parent if str(dest.parent) else Path(".")
+    _, missing = _missing_folders(parent)
+    made = []
+    for folder in missing:
+        try:
+            folder.mkdir()
+        except FileExistsError:
+            if not folder.is_dir():
+                raise OutputError(f"cannot write: cannot make folder {folder}: a file is in "
+                                  "the way", path=str(dest)) from None
+        except OSError as e:
+            raise OutputError(f"cannot write: cannot make folder {folder}: "
+                              f"{e.strerror or e}", path=str(dest)) from None
+        else:
+            made.append(folder)
+    return made
+
+
+def remove_empty(folders: list[Path]) -> None:
+    """Remove the folders ``make_folders`` made for an output that was abandoned, innermost
+    first, where they are still empty."""
+    for folder in reversed(folders):
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
 @contextlib.contextmanager
 def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
     """A temporary path beside ``dest``; renamed onto ``dest`` only if the block succeeds
-    (see :class:`~shadertoy_cli.media.files.AtomicFile`)."""
+    (see :class:`~shadertoy_cli.media.files.AtomicFile`).
+
+    Missing folders on the way to ``dest`` are made first (``-o frames/%04d.png``)."""
+    make_folders(dest)
     f = files.AtomicFile(dest)
     try:
         yield f.path
@@ -121,12 +164,19 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
 
 
 def _check_writable(dest: str | os.PathLike[str]) -> None:
-    """Fail before rendering when ``dest`` clearly cannot be written."""
-    parent = files.parent_of(dest)
-    if not parent.is_dir():
-        raise OutputError(f"cannot write: directory {parent} does not exist", path=dest)
-    if not os.access(parent, os.W_OK):
-        raise OutputError(f"cannot write: directory {parent} is not writable", path=dest)
+    """Fail before rendering when ``dest`` clearly cannot be written: its folder, or the
+    nearest existing one above the missing folders that writing will make, must be a
+    writable directory."""
+    dest = Path(dest)
+    parent = dest.parent if str(dest.parent) else Path(".")
+    existing, missing = _missing_folders(parent)
+    if not existing.is_dir():
+        what = f"cannot make folder {missing[0]}: " if missing else ""
+        raise OutputError(f"cannot write: {what}{existing} is not a directory", path=str(dest))
+    if not os.access(existing, os.W_OK):
+        what = f"cannot make folder {missing[0]}: " if missing else ""
+        raise OutputError(f"cannot write: {what}directory {existing} is not writable",
+                          path=str(dest))
     files.check_name(dest)
     files.check_replaceable(dest)
 
@@ -310,7 +360,7 @@ def quantize_frame(arr: np.ndarray, method: str = "fastoctree", dither: bool = T
     rgba = np.ascontiguousarray(arr if arr.dtype == np.uint8 else to_rgba8(arr))
     h, w = rgba.shape[:2]
     if rgba.shape[2] == 4:  # Pillow drops the alpha while decoding: no numpy copy
-        img = Image.frombytes("RGB", (w, h), memoryview(rgba).cast("B"), "raw", "RGBX")
+        img = Image.frombytes("RGB", (w, h), memoryview(rgba.data).cast("B"), "raw", "RGBX")
     else:
         img = Image.fromarray(rgba[..., :3], "RGB")
     m = {"fastoctree": Image.Quantize.FASTOCTREE, "mediancut": Image.Quantize.MEDIANCUT}[method]
@@ -425,7 +475,8 @@ class GifWriter(FrameWriter):
         self.path = str(path)
         self.fps = fps
         self.count = 0  # frames encoded
-        self._file = files.AtomicFile(self.path)
+        self._file: files.AtomicFile | None = None  # made, with its folders, at the first write
+        self._made: list[Path] = []  # folders made for it (removed again if it is abandoned)
         self._out: Any = None  # the open temporary file, from the first frame on
         self._header = False
         self._last: np.ndarray | None = None  # the last distinct frame, as given
@@ -458,6 +509,8 @@ class GifWriter(FrameWriter):
     def _write(self, chunks: Iterable[bytes]) -> None:
         try:
             if self._out is None:
+                self._made = make_folders(self.path)
+                self._file = files.AtomicFile(self.path)
                 self._out = open(self._file.path, "wb")
             self._out.writelines(chunks)
         except OSError as e:
@@ -489,6 +542,7 @@ class GifWriter(FrameWriter):
         except BaseException:
             self._discard()
             raise
+        assert self._file is not None
         self._file.commit()
         self.written.append(self.path)
 
@@ -496,7 +550,9 @@ class GifWriter(FrameWriter):
         if self._out is not None:
             with contextlib.suppress(OSError):
                 self._out.close()
-        self._file.discard()
+        if self._file is not None:
+            self._file.discard()
+        remove_empty(self._made)
 
     def close(self) -> None:
         try:
@@ -558,10 +614,13 @@ class SequenceWriter(FrameWriter):
     def __init__(self, pattern: str):
         self.pattern = pattern
         self._pending: list[files.AtomicFile] = []
+        self._made: list[Path] = []  # folders made for it (removed again if it is abandoned)
         super().__init__()
 
     def _encode(self, arr: np.ndarray) -> None:
-        f = files.AtomicFile(sequence_path(self.pattern, len(self._pending)))
+        path = sequence_path(self.pattern, len(self._pending))
+        self._made += make_folders(path)
+        f = files.AtomicFile(path)
         self._pending.append(f)  # before writing: abort removes it whatever happens
         _encode_still(f.path, arr, fast=True)
 
@@ -580,6 +639,8 @@ class SequenceWriter(FrameWriter):
         for f in self._pending:
             if not f.done:
                 f.discard()
+        if not self.written:
+            remove_empty(self._made)
 
     def close(self) -> None:
         try:

@@ -11,7 +11,7 @@ import os
 import re
 import shutil
 import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import BinaryIO, Callable, Iterator
 
 import numpy as np
@@ -21,14 +21,15 @@ from shadertoy_cli import __version__
 from shadertoy_cli.media import files, output, reading
 
 from shadertoy_cli.media import wav as sound
-from shadertoy_cli.errors import InputError, OutputError, UsageError
+from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
                                  frame_count, mouse_uniform, single_frame, timeline)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
-                                      needs_history, plan_frames, render_sound_blocks)
+                                      render_sound_blocks)
+from shadertoy_cli.render.plan import needs_history, plan_frames
 from shadertoy_cli.shader import Shader, input_files, load_shader
 
 DEFAULT_SIZE = (640, 360)
@@ -38,7 +39,8 @@ DEFAULT_DURATION = 3.0
 
 @dataclass(frozen=True)
 class RenderJob:
-    shader: str
+    #: a .glsl file, a shader folder, a chapter, the site's JSON (x.json), or a loaded Shader
+    shader: str | Shader
     output: str
     size: tuple[int, int] | None = None
     time: float | None = None
@@ -54,6 +56,9 @@ class RenderJob:
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
+    #: for the site's JSON: the folder of its media files, and which shader of a list
+    media: str | None = None
+    shader_id: str | None = None
 
 
 @dataclass(frozen=True)
@@ -110,10 +115,10 @@ def resolve(job: RenderJob) -> ResolvedJob:
     """Fill in defaults (from the folder's chapter.toml, when it has one) and check the options
     fit."""
     _check_options(job)
+    shader = job.shader if isinstance(job.shader, Shader) else load_shader(job.shader)
+    chapter = shader.chapter  # however the folder was named: number, slug or path
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
-    shader = load_shader(job.shader)
-    chapter = shader.chapter  # however the folder was named: number, slug or path
     if spec.kind == "wav":
         if job.frames is not None or job.time is not None or job.frame is not None:
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
@@ -227,7 +232,17 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                stdout: BinaryIO | None = None) -> list[str]:
     """Render ``job``; returns the paths written (empty for stdout).
 
-    ``progress(done, total)`` is called once with 0 before the first frame, then after each."""
+    ``progress(done, total)`` is called once with 0 before the first frame, then after each.
+
+    The site's JSON is imported into a temporary folder for the time of the render."""
+    if isinstance(job.shader, str) and job.shader.lower().endswith(".json"):
+        from shadertoy_cli.site.json_shader import open_site_json  # only for JSON: 20 ms
+
+        with open_site_json(job.shader, media_dir=job.media, shader_id=job.shader_id) as found:
+            return run_render(replace(job, shader=found[0], media=None, shader_id=None),
+                              progress=progress, stdout=stdout)
+    if job.media is not None or job.shader_id is not None:
+        raise UsageError("--media and --id are for the site's JSON (a SHADER ending in .json)")
     r = resolve(job)
     spec = r.spec
     if spec.kind == "stdout":
@@ -242,8 +257,12 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     if spec.kind == "stdout":
         _render_to_stdout(job, r, stdout, progress)  # type: ignore[arg-type]
         return []
-    with files.output_lock(spec.target):
-        return _render_to_files(job, r, progress)
+    made = output.make_folders(spec.target)  # the lock sits beside the output
+    try:
+        with files.output_lock(spec.target):
+            return _render_to_files(job, r, progress)
+    finally:
+        output.remove_empty(made)  # a render that wrote nothing leaves no folder behind
 
 
 def _isatty(stream: BinaryIO) -> bool:
@@ -253,26 +272,9 @@ def _isatty(stream: BinaryIO) -> bool:
         return False
 
 
-#: the longest wait ``select.poll`` takes, in seconds (its timeout is an int of milliseconds)
-_MAX_WAIT_S = 2_000_000.0
-
-
-def _frame_timeout(job: RenderJob, r: ResolvedJob) -> float:
-    """The per-frame timeout handed to :func:`iter_frames`, which waits ``timeout`` times the
-    frames drawn silently before an emitted one: kept so that wait fits ``poll`` (a history of
-    36,000 frames at 60 s each would overflow it). TODO(protocol): the worker protocol should
-    bound its own waits; then this goes."""
-    run = longest = 0
-    for e in r.emit:
-        run += 1
-        if e:
-            longest, run = max(longest, run), 0
-    return min(job.timeout, _MAX_WAIT_S / max(1, longest))
-
-
 def _frames(job: RenderJob, r: ResolvedJob) -> Iterator[np.ndarray]:
     return iter_frames(r.shader, r.size, r.frames, float_output=r.spec.wants_float,
-                       zero_init=job.zero_init, timeout=_frame_timeout(job, r),
+                       zero_init=job.zero_init, timeout=job.timeout,
                        compile_timeout=job.compile_timeout, emit=r.emit, stand_in=job.stand_in)
 
 
@@ -286,7 +288,7 @@ def _render_to_stdout(job: RenderJob, r: ResolvedJob, stdout: BinaryIO,
             _stdout_write(stdout, output.png_bytes(arr))
         else:
             data = arr if arr.dtype == np.uint8 else output.to_rgba8(arr)
-            _stdout_write(stdout, memoryview(np.ascontiguousarray(data)).cast("B"))
+            _stdout_write(stdout, np.ascontiguousarray(data).tobytes())
         if progress:
             progress(i, total)
     try:
@@ -301,7 +303,8 @@ def _render_to_files(job: RenderJob, r: ResolvedJob,
     spec = r.spec
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
-        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
+        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
+                                            compile_timeout=job.compile_timeout),
                         samples)
         return [spec.target]
     total = sum(r.emit)
@@ -340,28 +343,22 @@ def environment_info() -> dict[str, str]:
                      "GL version": gl["GL_VERSION"]})
     except Exception as e:  # report, do not fail: info is what you run when things are broken
         info["GL"] = f"unavailable: {str(e).splitlines()[0]}"
-    exe = shutil.which("glslangValidator")
-    if exe:
-        try:
-            out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=10)
-            first = out.stdout.splitlines()[0] if out.stdout else "unknown"
-            info["glslangValidator"] = first.split(":", 1)[-1].strip() + f" ({exe})"
-        except (OSError, subprocess.SubprocessError) as e:
-            info["glslangValidator"] = f"unusable: {e}"
-    else:
-        info["glslangValidator"] = "not found (apt-get install glslang-tools)"
+    from shadertoy_cli.lint import glslang
+
+    try:  # the one lint would use, and where it was found
+        info["glslangValidator"] = glslang.find_validator().describe()
+    except ShadertoyError as e:
+        info["glslangValidator"] = f"unavailable: {e.message}"
     try:
         import OpenImageIO as oiio
 
         info["OpenImageIO"] = oiio.__version__
     except ImportError:
         info["OpenImageIO"] = "not installed"
-    import moderngl
-    import numpy
+    from importlib.metadata import version
 
-    info["moderngl"] = moderngl.__version__
-    info["numpy"] = numpy.__version__
-    import PIL
+    info["moderngl"] = version("moderngl")
+    info["numpy"] = version("numpy")
 
-    info["Pillow"] = PIL.__version__
+    info["Pillow"] = version("pillow")
     return info

@@ -26,7 +26,7 @@ from shadertoy_cli.media import reading
 from shadertoy_cli.site import folder as site_folder
 from shadertoy_cli.manifest import OFFLINE_MEDIA, ShaderManifest
 from shadertoy_cli.passes import (BUFFERS, CUBE_A, PASS_FILES, ChannelInput, InputKind, PassKind,
-                                  Sampler)
+                                  Sampler, render_order, sound_input_problem)
 from shadertoy_cli.shader import MAX_SOURCE_BYTES, Shader, input_files, load_folder
 
 MAX_JSON_BYTES = 16 << 20
@@ -50,7 +50,8 @@ _PASS_TYPES = {"image": PassKind.IMAGE, "buffer": PassKind.BUFFER, "common": Pas
                "sound": PassKind.SOUND, "cubemap": PassKind.CUBEMAP}
 _CTYPES = ("texture", "cubemap", "volume", "buffer", "keyboard") + OFFLINE_MEDIA
 #: renderpass order of an export: the site lists Image first (it is pass 0 of every shader),
-#: then the tabs in the order they were added; we use the order of the site's tab menu.
+#: then the tabs in the order they were added; we use the order of the site's tab menu, with
+#: the buffers in the shader's draw order (the site draws them in the order listed).
 EXPORT_ORDER = ("Image", "Common", *BUFFERS, CUBE_A, "Sound")
 _CONTROL_RE = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
 
@@ -74,6 +75,8 @@ class SiteShader:
     channels: dict[str, tuple[ChannelInput | None, ...]] = field(default_factory=dict)
     media: list[MediaRef] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    #: the buffers in the order the JSON lists them: the order the site draws them
+    order: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -312,6 +315,8 @@ def parse_shader(shader: dict, origin: str) -> SiteShader:
             raise c.fail(f"{where}.code", f"is empty ({name} pass)")
         out.code[name] = code
         pending.append((name, i, rp))
+        if name in BUFFERS:
+            out.order += (name,)
     if "Image" not in out.code and "Sound" not in out.code:
         raise c.fail("renderpass", "has no Image pass")
     media: dict[str, MediaRef] = {}
@@ -337,7 +342,12 @@ def parse_shader(shader: dict, origin: str) -> SiteShader:
                 raise c.fail(f"{iw}.channel", f"channel {ch} is already bound by "
                              f"{where}.inputs[{taken[ch]}]")
             taken[ch] = j
-            slots[ch] = _input(c, inp, iw, media, out.notes)
+            got = _input(c, inp, iw, media, out.notes)
+            problem = sound_input_problem(got) if name == "Sound" else None
+            if problem is not None:
+                out.notes.append(f"{iw}: left out: {problem}")
+                continue
+            slots[ch] = got
         if any(slots):
             out.channels[name] = tuple(slots)
     out.media = list(media.values())
@@ -507,7 +517,7 @@ def resolve_media(site: SiteShader, media_dir: Path | None, origin: str
 def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
                  force: bool = False) -> Path:
     """The shader folder of ``site`` at ``dest`` (see :func:`.folder.write_folder`)."""
-    man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta))
+    man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta), order=site.order)
     return site_folder.write_folder(site.code, man, dest, copies, force)
 
 
@@ -580,7 +590,8 @@ def shader_to_json(shader: Shader, fallback_name: str = "") -> dict[str, Any]:
         else [],
     }
     passes = []
-    for name in EXPORT_ORDER:
+    buffers = render_order(shader.buffer_order)[1:5]
+    for name in EXPORT_ORDER[:2] + buffers + EXPORT_ORDER[6:]:
         p = shader.passes.get(name)
         if p is None:
             continue
