@@ -164,6 +164,10 @@ CASES = [
     bad("--time beyond int32 iFrame", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--time",
         "4e7", code=USAGE, first="Error: --time 4e+07 at 60 fps gives iFrame 2400000000, beyond "
                                  "what a GLSL int holds (2147483647)"),
+    bad("--date too late for iTime", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--date",
+        "9999-12-31T23:59:59", "--time", "100", code=USAGE,
+        first="Error: --date 9999-12-31T23:59:59 plus iTime 100 s is past the year 9999 (iDate "
+              "advances with iTime)"),
     bad("--fps 0.0001", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--fps", "0.0001",
         code=USAGE, first="Error: --fps must be a finite number at least 0.001 and at most "
                           "1000, got 0.0001"),

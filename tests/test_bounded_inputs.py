@@ -293,3 +293,21 @@ def test_the_wait_for_a_long_history_fits_poll(tmp_path):
             "8x8", "--timeout", "86400")
     assert r.exit_code == 0, r.output
     assert read_image(tmp_path / "x.png").shape == (8, 8, 4)
+
+
+def test_a_cubemap_face_symlinked_out_of_its_folder_is_refused(tmp_path):
+    from shadertoy_cli.media.textures import cubemap_faces
+
+    sky = tmp_path / "s" / "sky"
+    sky.mkdir(parents=True)
+    for i in range(6):
+        write_still(sky / f"f{i}.png", np.full((2, 2, 4), i * 40, np.uint8))
+    assert [int(f[0, 0, 0]) for f in cubemap_faces(sky)] == [0, 40, 80, 120, 160, 200]
+    secret = tmp_path / "secret.png"
+    write_still(secret, np.full((2, 2, 4), 255, np.uint8))
+    (sky / "f3.png").unlink()
+    (sky / "f3.png").symlink_to(secret)
+    with pytest.raises(InputError) as e:
+        cubemap_faces(sky)
+    assert str(e.value) == (f"{sky / 'f3.png'}: error: leads (through a symlink) to {secret}, "
+                            "outside its cubemap folder; copy the file in")

@@ -5,6 +5,7 @@ Pure numpy (files read with OpenImageIO); the renderer turns these arrays into G
 
 from __future__ import annotations
 
+import os
 import struct
 from pathlib import Path
 
@@ -49,6 +50,10 @@ def cubemap_faces(source: str | Path) -> list[np.ndarray]:
         if len(files) != 6:
             raise InputError(f"a cubemap folder needs exactly six images, found {len(files)}",
                              path=p)
+        for f in files:  # the folder is inside its shader's folder (manifest); so are its faces
+            if not reading.within(f, p):
+                raise InputError(f"leads (through a symlink) to {os.path.realpath(f)}, outside "
+                                 "its cubemap folder; copy the file in", path=f)
         faces = [read_rgba(f) for f in files]
     elif p.is_file():
         cross = read_rgba(p)

@@ -176,6 +176,13 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is not None:
             check_iframe(round(t * fps), f"--time {t:g} at {fps:g} fps")
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
+    last = max(f.time for f in frames)
+    date = job.date or DEFAULT_DATE
+    try:
+        date + dt.timedelta(seconds=last)
+    except OverflowError:
+        raise UsageError(f"--date {date.isoformat()} plus iTime {last:g} s is past the year "
+                         "9999 (iDate advances with iTime)") from None
     check_history(shader, frames, needs_history(shader))
     # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
     frames, emit = plan_frames(shader, frames)
