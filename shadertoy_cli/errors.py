@@ -56,26 +56,12 @@ class ShadertoyError(Exception):
         super().__init__(message)
 
     def __str__(self) -> str:
-        if self.path is None and _preformatted(self.message):
-            text = self.message  # TRANSITIONAL: see _preformatted
-        else:
-            text = format_message(self.message, self.path, self.line, self.column)
+        text = format_message(self.message, self.path, self.line, self.column)
         return f"{text}\n{self.detail}" if self.detail else text
 
     def __reduce__(self) -> tuple:  # keep the place when pickled across the worker pipe
         return (_rebuild, (type(self), self.message, self.path, self.line, self.column,
                            self.detail))
-
-
-def _preformatted(message: str) -> bool:
-    """TRANSITIONAL, for ``render/api.py`` alone (its worker protocol is being rewritten on
-    another branch; remove this with it). There, the worker relays an error as its class name
-    and ``str(err)`` and the parent rebuilds ``cls(text)`` from that already formatted text;
-    and ``_describe`` (the compile and frame timeouts), the Sound pass timeouts, "the GL
-    worker process died" and "creating a GL context took too long" still format
-    ``path: error:`` / ``error:`` by hand. Everywhere else the place is passed as data, which
-    ``tests/test_errors.py`` enforces."""
-    return message.startswith("error:") or ": error: " in message.split("\n", 1)[0]
 
 
 def _rebuild(cls: type[ShadertoyError], message: str, path: str | None, line: int | None,

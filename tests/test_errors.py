@@ -18,10 +18,8 @@ from shadertoy_cli.lint.glslang import ValidatorUnavailable
 
 PACKAGE = Path(shadertoy_cli.__file__).parent
 
-# render/api.py still formats by hand (and relays worker errors as text): its worker protocol is
-# being rewritten on another branch, which removes these along with errors.py's TRANSITIONAL
-# branch. Take it off this list then.
-ALLOWED = {"render/api.py"}
+# Modules allowed to format "error:" by hand: none (every place is passed as data).
+ALLOWED: set[str] = set()
 
 
 @pytest.mark.parametrize("kwargs, text", [
