@@ -66,14 +66,17 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
     output are made when its first file is written. The files written are listed on stdout,
     one a line (nothing else goes there; with -o - only the frames do).
     """
-    from shadertoy_cli.render.worker import warm_up  # light: no numpy, no moderngl
+    from shadertoy_cli.render import job as jobs
+    from shadertoy_cli.render.worker import warm_up
 
     if time_ is not None and frame is not None:
         raise click.UsageError("give --time or --frame, not both")
     if duration is not None and nframes is not None:
         raise click.UsageError("give --duration or --frames, not both")
-    warm_up()  # every output draws with GL: make the context while the shader loads
-    from shadertoy_cli.render import job as jobs  # the heavy imports, meanwhile
+    # every output draws with GL: make the context while the shader loads. After the imports,
+    # so the forked worker inherits numpy rather than importing it again (measured: forking
+    # before them cost 1.11x the wall time, 1.15x the CPU, on this 2-core machine)
+    warm_up()
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
