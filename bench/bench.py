@@ -158,6 +158,8 @@ def bench_startup(pairs: int = 9) -> dict:
     from shadertoy_cli.source import VERTEX_SHADER, assemble
 
     env = dict(os.environ)
+    # as an installed package runs: its modules' bytecode cached (the warm-up run writes it)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     py = sys.executable
     shadertoy = str(Path(py).parent / "shadertoy")
     shader_path = ROOT / "shaders" / "marcher.glsl"
