@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import atexit
 import collections
+import gc
 import multiprocessing as mp
+import signal
 import sys
 import threading
 import time
@@ -87,6 +89,7 @@ class _Outbox:
         self.items: collections.deque = collections.deque()  # (msg, data, size) to send
         self.room = threading.Condition()  # guards items, queued and broken
         self.queued = 0  # bytes of data in items and being sent
+        self.unsent = 0  # messages in items and being sent
         self.broken = False
         threading.Thread(target=self._run, name="shadertoy-send", daemon=True).start()
 
@@ -100,8 +103,16 @@ class _Outbox:
             if self.broken:
                 raise BrokenPipeError("the parent process has gone")
             self.queued += size
+            self.unsent += 1
             self.items.append((msg, data, size))
             self.room.notify_all()
+
+    def drain(self) -> None:
+        """Wait until everything queued has been sent. The GL thread calls this before a long
+        draw: moderngl's finish() holds the GIL while the GPU works, so a message still queued
+        then would wait for the whole draw (and the parent's deadline would run out on it)."""
+        with self.room:
+            self.room.wait_for(lambda: self.broken or self.unsent == 0)
 
     def _run(self) -> None:
         while True:
@@ -119,6 +130,7 @@ class _Outbox:
                 return
             with self.room:
                 self.queued -= size
+                self.unsent -= 1
                 self.room.notify_all()
 
 
@@ -126,6 +138,9 @@ def _worker_main(conn: Any) -> None:
     """Serve render jobs until the pipe closes. Owns the one GL context of the process."""
     from shadertoy_cli.render.gl import Renderer, SoundRenderer, create_context, gl_info
 
+    # Ctrl-C reaches the whole process group: the parent stops the render and this worker
+    # with it, so the worker has no traceback of its own to print
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     ctx = None
     out = _Outbox(conn)
     while True:
@@ -147,6 +162,7 @@ def _worker_main(conn: Any) -> None:
                 _, shader, blocks, inputs = job
                 with SoundRenderer(shader, ctx=ctx) as snd:
                     out.send(("compiled", ctx_s, 0.0))
+                    out.drain()
                     for b in range(blocks):
                         data = snd.block(b, inputs).tobytes()
                         out.send(("block",), data)
@@ -160,6 +176,7 @@ def _worker_main(conn: Any) -> None:
                 r.finish()
                 compile_s = time.perf_counter() - t0
                 out.send(("compiled", ctx_s, compile_s))
+                out.drain()
                 for inputs, emit in zip(req.frames, req.emit):
                     t1 = time.perf_counter()
                     r.draw(inputs)
@@ -194,7 +211,14 @@ class _Worker:
         self.conn, child = mpctx.Pipe()
         self.proc = mpctx.Process(target=_worker_main, args=(child,), daemon=True,
                                   name="shadertoy-gl")
-        self.proc.start()
+        # A forked child must never collect the parent's garbage: freeing an FFmpeg codec
+        # context there (PyAV, after a video was written or read) waits forever for threads
+        # that only the parent has. Frozen objects are out of reach of the child's collector.
+        gc.freeze()
+        try:
+            self.proc.start()
+        finally:
+            gc.unfreeze()
         child.close()
 
     def alive(self) -> bool:
