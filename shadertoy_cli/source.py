@@ -91,9 +91,25 @@ _SOUND_MAIN = (
 )
 
 
+#: The uniform a tiled render adds to the Image pass: the tile's corner in the whole image.
+FRAG_OFFSET_UNIFORM = "shadertoy_frag_offset"
+
+
+def _offset_image_main() -> str:
+    """The Image pass's ``main`` for one tile of a larger image: ``fragCoord`` is
+    ``gl_FragCoord`` moved by the tile's corner, so every pixel sees the coordinate it has in the
+    whole image. The same number of lines as the site's, so line numbers do not move."""
+    main = _IMAGE_MAIN.replace("out vec4 shadertoy_out_color;\n",
+                               f"out vec4 shadertoy_out_color; uniform vec2 {FRAG_OFFSET_UNIFORM};\n")
+    return main.replace("mainImage( color, gl_FragCoord.xy );",
+                        f"mainImage( color, gl_FragCoord.xy + {FRAG_OFFSET_UNIFORM} );")
+
+
 def header(kind: PassKind, sampler_types: tuple[str, ...] = ("sampler2D",) * 4,
-           hw_performance: int = 1) -> str:
-    """The text the site puts between the 6-line prefix and the user's code, for one pass kind."""
+           hw_performance: int = 1, *, frag_offset: bool = False) -> str:
+    """The text the site puts between the 6-line prefix and the user's code, for one pass kind.
+
+    ``frag_offset`` (Image pass only) is ours, not the site's: see :func:`_offset_image_main`."""
     lines: list[str] = []
     if kind is PassKind.COMMON:
         lines += [u.declaration() for u in uniforms_for(kind)]
@@ -118,7 +134,7 @@ def header(kind: PassKind, sampler_types: tuple[str, ...] = ("sampler2D",) * 4,
     if kind is PassKind.SOUND:
         lines.append("vec2 mainSound( int samp, float time );")
     body = {
-        PassKind.IMAGE: _IMAGE_MAIN,
+        PassKind.IMAGE: _offset_image_main() if frag_offset else _IMAGE_MAIN,
         PassKind.BUFFER: _BUFFER_MAIN,
         PassKind.CUBEMAP: _CUBEMAP_MAIN,
         PassKind.SOUND: _SOUND_MAIN,
@@ -203,12 +219,15 @@ def assemble(
     *,
     hw_performance: int = 1,
     zero_init: bool = True,
+    frag_offset: bool = False,
 ) -> Assembled:
     """The fragment source the site compiles for ``pass_``, with Common pasted in.
 
     ``zero_init`` adds initialisers to uninitialised variables (see :mod:`shadertoy_cli.glsl`);
-    it never changes line numbers."""
-    head = PREFIX + header(pass_.kind, pass_.sampler_types, hw_performance)
+    it never changes line numbers. ``frag_offset`` gives an Image pass the uniform a tiled
+    render sets (:data:`FRAG_OFFSET_UNIFORM`); also without moving a line."""
+    head = PREFIX + header(pass_.kind, pass_.sampler_types, hw_performance,
+                           frag_offset=frag_offset and pass_.kind is PassKind.IMAGE)
     segments: list[Segment] = []
     parts = [head]
     line = head.count("\n") + 1

@@ -172,3 +172,13 @@ def test_the_render_api_reports_the_sites_rules_as_lint_does():
         render_frame(s, (2, 2))
     assert e.value.diagnostics == [d for d in checks.site_checks(s.image) if d.severity == "error"]
     assert e.value.diagnostics[0].code == "ST001"
+
+
+def test_a_tile_is_that_part_of_the_whole_image_bit_for_bit():
+    """fragCoord and iResolution of the whole image, derivatives included (dFdx works in quads)."""
+    sh = image("c = vec4(fract(f.x / 7.0), fract(f.y / 5.0), f.x / iResolution.x * dFdx(f.x), 1.0)"
+               " + 0.1 * sin(vec4(f.x * f.y * 0.01));")
+    whole = render_frame(sh, (40, 30))
+    x, y, w, h = 12, 6, 16, 10
+    tile = next(iter_frames(sh, (w, h), [FrameInputs()], tile=(x, y, 40, 30)))
+    assert np.array_equal(tile, whole[y:y + h, x:x + w])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind
-from shadertoy_cli.source import PREFIX, assemble, check_entry_point
+from shadertoy_cli.source import FRAG_OFFSET_UNIFORM, PREFIX, assemble, check_entry_point
 from shadertoy_cli.uniforms import uniforms_for
 
 USER = "void mainImage(out vec4 c, in vec2 f)\n{\n    c = vec4(1.0);\n}\n"
@@ -114,3 +114,12 @@ def test_entry_point_accepts_what_glsl_accepts():
     for sig in ("void mainImage(out vec3 o, in vec2 u)", "void mainImage(inout vec4 o, vec2 u)",
                 "vec4 mainImage(out vec4 o, in vec2 u)"):
         assert check_entry_point(image_pass(sig + " { }\n")) is not None, sig
+
+
+def test_a_tile_moves_fragcoord_without_moving_a_line():
+    p = image_pass()
+    site, tile = assemble(p), assemble(p, frag_offset=True)
+    assert site.source.count("\n") == tile.source.count("\n")
+    assert site.segments == tile.segments
+    assert f"mainImage( color, gl_FragCoord.xy + {FRAG_OFFSET_UNIFORM} );" in tile.source
+    assert FRAG_OFFSET_UNIFORM not in site.source  # what the site compiles is left alone

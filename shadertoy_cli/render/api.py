@@ -70,6 +70,9 @@ class RenderRequest:
     draw_only: bool = False
     stand_in: str | None = None
     cube_size: int = 1024
+    #: a tile: (x, y, full width, full height), with ``size`` the tile's size and y down from the
+    #: top; fragCoord and iResolution are those of the full image (render/tiles.py plans these)
+    tile: tuple[int, int, int, int] | None = None
 
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
@@ -170,9 +173,11 @@ def _worker_main(conn: Any) -> None:
                 continue
             req: RenderRequest = job[1]
             t0 = time.perf_counter()
-            with Renderer(req.shader, req.size, float_output=req.float_output,
+            full = req.size if req.tile is None else (req.tile[2], req.tile[3])
+            region = None if req.tile is None else (req.tile[0], req.tile[1]) + req.size
+            with Renderer(req.shader, full, float_output=req.float_output,
                           zero_init=req.zero_init, ctx=ctx, stand_in=req.stand_in,
-                          cube_size=req.cube_size) as r:
+                          cube_size=req.cube_size, region=region) as r:
                 r.finish()
                 compile_s = time.perf_counter() - t0
                 out.send(("compiled", ctx_s, compile_s))
@@ -337,6 +342,7 @@ def iter_frames(
     emit: Sequence[bool] | None = None,
     stand_in: str | None = None,
     cube_size: int = 1024,
+    tile: tuple[int, int, int, int] | None = None,
 ) -> Iterator[np.ndarray]:
     """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top,
     one per frame asked for, in the order asked.
@@ -347,6 +353,8 @@ def iter_frames(
     frames: those flagged False are drawn (advancing buffers) but not sent back. Each frame (and
     the compile) must finish within ``timeout`` seconds, else the worker is killed and
     :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
+    ``tile`` (x, y, full width, full height) draws the ``size`` region at (x, y) of a larger
+    image, with that image's fragCoord and iResolution (see :class:`RenderRequest`).
     """
     w, h = _check_size(size)
     frames = list(frames)
@@ -361,7 +369,7 @@ def iter_frames(
                                           zero_init=zero_init, timeout=timeout,
                                           compile_timeout=compile_timeout, stats=stats,
                                           draw_only=draw_only, emit=emit, stand_in=stand_in,
-                                          cube_size=cube_size)):
+                                          cube_size=cube_size, tile=tile)):
                 got[f.frame] = arr.copy()
             for f in asked:
                 yield got[f.frame]
@@ -369,7 +377,7 @@ def iter_frames(
     emit = list(emit)
     checks.precheck(shader)  # the site's rules first, in the same words as `shadertoy lint`
     req = RenderRequest(shader, (w, h), tuple(frames), tuple(emit), float_output, zero_init,
-                        draw_only, stand_in, cube_size)
+                        draw_only, stand_in, cube_size, tile)
     # a deadline per emitted frame covers the frames drawn silently before it
     per_emit = []
     pending = 0

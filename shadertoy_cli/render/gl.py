@@ -24,7 +24,8 @@ from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputE
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind
 from shadertoy_cli.shader import Shader
-from shadertoy_cli.source import VERTEX_SHADER, Assembled, assemble, check_entry_point
+from shadertoy_cli.source import (FRAG_OFFSET_UNIFORM, VERTEX_SHADER, Assembled, assemble,
+                                  check_entry_point)
 from shadertoy_cli.uniforms import BY_NAME, PassContext, values_for
 
 #: Debian packages that provide EGL + Mesa's llvmpipe.
@@ -206,9 +207,14 @@ class Renderer(GLOwner):
 
     def __init__(self, shader: Shader, size: tuple[int, int], *, float_output: bool = False,
                  zero_init: bool = True, ctx: Any = None, cube_size: int = CUBE_SIZE,
-                 stand_in: str | None = None):
+                 stand_in: str | None = None, region: tuple[int, int, int, int] | None = None):
+        """``region`` (x, y, w, h; y down from the top) draws only that part of the Image pass
+        of a ``size`` image, as a tile: ``fragCoord`` and ``iResolution`` stay those of the whole
+        image (buffers, if any, are drawn whole), and :meth:`read` returns the region alone."""
         self.shader = shader
         self.width, self.height = size
+        self.region = region
+        self.out_size = (region[2], region[3]) if region else (self.width, self.height)
         self.float_output = float_output
         self.zero_init = zero_init
         self.cube_size = cube_size
@@ -239,7 +245,8 @@ class Renderer(GLOwner):
             raise CompileError(problems)
         errors: list[Diagnostic] = []
         for p in drawn:
-            assembled = assemble(p, self.shader.common, zero_init=self.zero_init)
+            assembled = assemble(p, self.shader.common, zero_init=self.zero_init,
+                                 frag_offset=self.region is not None)
             try:
                 prog = self._compile(assembled)
             except CompileError as e:
@@ -257,7 +264,7 @@ class Renderer(GLOwner):
             elif pg.pass_.kind is PassKind.CUBEMAP:
                 self.targets[name] = self._double_cube(self.cube_size)
         dtype = "f4" if self.float_output else "f1"
-        self.color = self._keep(self.ctx.texture((self.width, self.height), 4, dtype=dtype))
+        self.color = self._keep(self.ctx.texture(self.out_size, 4, dtype=dtype))
         self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.color]))
         for pg in self.passes:
             for i, ch in enumerate(pg.pass_.channels):
@@ -425,7 +432,10 @@ class Renderer(GLOwner):
                     target.texture.build_mipmaps()
             else:
                 self.fbo.use()
-                self.ctx.viewport = (0, 0, self.width, self.height)
+                self.ctx.viewport = (0, 0) + self.out_size
+                if self.region is not None and FRAG_OFFSET_UNIFORM in pg.program:
+                    x, y, w, h = self.region  # the tile's corner, in GL's rows-up coordinates
+                    pg.program[FRAG_OFFSET_UNIFORM].value = (float(x), float(self.height - y - h))
                 pg.vao.render(gl.TRIANGLE_STRIP)
         self.frame_index = inputs.frame + 1
 
@@ -462,7 +472,8 @@ class Renderer(GLOwner):
         dtype = "f4" if self.float_output else "f1"
         data = self.fbo.read(components=4, dtype=dtype)
         arr = np.frombuffer(data, dtype=np.float32 if self.float_output else np.uint8)
-        return arr.reshape(self.height, self.width, 4)[::-1].copy()
+        w, h = self.out_size
+        return arr.reshape(h, w, 4)[::-1].copy()
 
     def read_buffer(self, name: str) -> np.ndarray:
         """A buffer's latest completed render as float32 (h, w, 4), row 0 = top."""
