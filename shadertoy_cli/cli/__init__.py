@@ -6,6 +6,8 @@ over the core package it names (``render``, ``lint``, ``golden``, ``site``, ``ch
 
 from __future__ import annotations
 
+import signal
+
 import click
 
 from shadertoy_cli import __version__
@@ -27,5 +29,11 @@ for _command in (render, lint_command, golden_group, import_cmd, export_cmd, cha
     cli.add_command(_command)
 
 
+def _terminated(signum: int, frame: object) -> None:
+    # unwind like Ctrl-C does, so half-written outputs are removed and the GL worker is stopped
+    raise SystemExit(128 + signum)
+
+
 def main() -> None:
+    signal.signal(signal.SIGTERM, _terminated)
     cli(prog_name="shadertoy")

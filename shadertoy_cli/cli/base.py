@@ -46,6 +46,25 @@ class SizeType(click.ParamType):
         return w, h
 
 
+class FpsType(click.ParamType):
+    """A frame rate as a decimal (29.97) or a fraction (30000/1001), as a float."""
+
+    name = "FPS"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> float:
+        if isinstance(value, (int, float)):
+            return float(value)
+        text = str(value).strip()
+        try:
+            num, _, den = text.partition("/")
+            fps = float(num) / float(den) if den else float(num)
+        except (ValueError, ZeroDivisionError):
+            self.fail(f"{value!r} is not a frame rate like 30, 29.97 or 30000/1001", param, ctx)
+        if not fps > 0 or fps == float("inf"):
+            self.fail(f"--fps must be > 0, got {value}", param, ctx)
+        return fps
+
+
 class MouseType(click.ParamType):
     name = "X,Y[,CX,CY]"
 

@@ -7,8 +7,24 @@ from typing import Any
 
 import click
 
-from shadertoy_cli.cli.base import CONTEXT_SETTINGS, DateType, MouseType, SizeType, positive
+from shadertoy_cli.cli.base import (CONTEXT_SETTINGS, DateType, FpsType, MouseType, SizeType,
+                                    positive)
 from shadertoy_cli.frame import DEFAULT_DATE
+
+
+class BitrateType(click.ParamType):
+    name = "RATE"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> int:
+        from shadertoy_cli.errors import UsageError
+        from shadertoy_cli.media.video import parse_bitrate
+
+        if isinstance(value, int):
+            return value
+        try:
+            return parse_bitrate(value)
+        except UsageError as e:
+            self.fail(e.message, param, ctx)
 
 
 # --- render ---------------------------------------------------------------------------------
@@ -16,7 +32,8 @@ from shadertoy_cli.frame import DEFAULT_DATE
 @click.command(context_settings=CONTEXT_SETTINGS)
 @click.argument("shader")
 @click.option("-o", "--output", required=True,
-              help="Output: .png .exr .jpg (a still), .gif (an animation), a pattern like "
+              help="Output: .png .exr .jpg (a still), .gif (an animation), .mp4 .webm .mov "
+                   ".mkv (a video, with the Sound pass as its track), a pattern like "
                    "frames/%04d.png (a sequence), .wav (the Sound pass), or - for stdout.")
 @click.option("--size", type=SizeType(), help="Render size, e.g. 640x360 (default: the "
               "chapter's size, else 640x360).")
@@ -24,9 +41,10 @@ from shadertoy_cli.frame import DEFAULT_DATE
               help="iTime of a still (implies iFrame = round(T*fps)).")
 @click.option("--frame", type=int, callback=positive("--frame", True),
               help="iFrame of a still (implies iTime = N/fps).")
-@click.option("--fps", type=float, callback=positive("--fps"),
-              help="Frames per second: iFrameRate, iTimeDelta = 1/fps, and the GIF's speed "
-                   "(default 60 for stills, the chapter's GIF fps or 30 for animations).")
+@click.option("--fps", type=FpsType(),
+              help="Frames per second, e.g. 30, 29.97 or 30000/1001: iFrameRate, iTimeDelta = "
+                   "1/fps, and the GIF's or video's speed (default 60 for stills, the "
+                   "chapter's GIF fps or 30 for animations).")
 @click.option("--start", type=float, callback=positive("--start", True),
               help="iTime of an animation's first frame (default 0).")
 @click.option("--duration", type=float, callback=positive("--duration"),
@@ -49,12 +67,26 @@ from shadertoy_cli.frame import DEFAULT_DATE
                    "music, video).")
 @click.option("--no-zero-init", is_flag=True,
               help="Leave uninitialised variables alone (WebGL zeroes them; for comparison).")
+@click.option("--codec", help="Video codec: h264 (.mp4 default), hevc, vp9 (.webm default), av1, "
+              "prores (.mov default, 4444), ffv1 (.mkv default, lossless).")
+@click.option("--crf", type=float, callback=positive("--crf", True),
+              help="Video constant quality, lower is better (default h264 18, hevc 20, vp9 24, "
+                   "av1 26).")
+@click.option("--bitrate", type=BitrateType(), help="Video bitrate instead of --crf, e.g. 8M.")
+@click.option("--pix-fmt", help="Video pixel format (default yuv420p; prores yuv444p10le, ffv1 "
+              "bgr0); yuv420p needs an even width and height.")
+@click.option("--audio", "audio_file", type=click.Path(exists=True, dir_okay=False),
+              help="An audio file to use as the video's track instead of the Sound pass "
+                   "(from --start on, cut to the video's length).")
+@click.option("--no-audio", is_flag=True, help="A video without a sound track.")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
            nframes: int | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
-           stand_in: str | None,
-           no_zero_init: bool) -> None:
-    """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
+           stand_in: str | None, no_zero_init: bool, codec: str | None, crf: float | None,
+           bitrate: int | None, pix_fmt: str | None, audio_file: str | None,
+           no_audio: bool) -> None:
+    """Render SHADER (a .glsl file, a shader folder or a chapter) to an image, animation or
+    video."""
     from shadertoy_cli.render import job as jobs
 
     if time_ is not None and frame is not None:
@@ -64,7 +96,9 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
-        timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init, stand_in=stand_in,
+        timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init,
+        stand_in=stand_in, codec=codec, crf=crf, bitrate=bitrate, pix_fmt=pix_fmt,
+        audio=audio_file, no_audio=no_audio,
     )
     show_progress = sys.stderr.isatty()
     bar_ctx: Any = None

@@ -25,6 +25,8 @@ from shadertoy_cli.errors import InputError, OutputError, UsageError
 STILL_EXTENSIONS = {".png", ".exr", ".jpg", ".jpeg"}
 ANIMATION_EXTENSIONS = {".gif"}
 AUDIO_EXTENSIONS = {".wav"}
+#: containers written by media/video.py (its CONTAINERS says what each holds)
+VIDEO_EXTENSIONS = {".mp4", ".webm", ".mov", ".mkv"}
 _PATTERN_RE = re.compile(r"%0?\d*d")
 
 
@@ -33,7 +35,7 @@ class OutputSpec:
     """What ``-o`` asked for."""
 
     target: str  # a path, a printf pattern, or "-"
-    kind: str  # "still" | "gif" | "sequence" | "stdout" | "wav"
+    kind: str  # "still" | "gif" | "video" | "sequence" | "stdout" | "wav"
     ext: str  # ".png", ".exr", ".gif", ... ("" for raw stdout)
 
     @property
@@ -42,7 +44,7 @@ class OutputSpec:
 
     @property
     def multi_frame(self) -> bool:
-        return self.kind in ("gif", "sequence")
+        return self.kind in ("gif", "video", "sequence")
 
 
 def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
@@ -57,11 +59,13 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
         return OutputSpec(target, "sequence", ext)
     if ext in ANIMATION_EXTENSIONS:
         return OutputSpec(target, "gif", ext)
+    if ext in VIDEO_EXTENSIONS:
+        return OutputSpec(target, "video", ext)
     if ext in AUDIO_EXTENSIONS:
         return OutputSpec(target, "wav", ext)
     if ext in STILL_EXTENSIONS:
         return OutputSpec(target, "still", ext)
-    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS | AUDIO_EXTENSIONS)
+    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS | VIDEO_EXTENSIONS | AUDIO_EXTENSIONS)
     raise UsageError(f"unknown output extension {ext or '(none)'!r} in {target!r} "
                      f"(use one of {', '.join(known)}, a pattern like frames/%04d.png, or -)")
 
@@ -94,6 +98,28 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
             os.unlink(tmp)
 
 
+class AtomicFile:
+    """:func:`atomic_path` for a file written over a while (a video, a tiled still): write to
+    :attr:`tmp`, then :meth:`commit` renames it onto the destination or :meth:`discard`
+    removes it. Either may be called more than once; only the first counts."""
+
+    def __init__(self, dest: str | os.PathLike[str]):
+        self._files = contextlib.ExitStack()
+        self.tmp = self._files.enter_context(atomic_path(dest))
+
+    def commit(self) -> None:
+        self._files.close()
+
+    def discard(self) -> None:
+        # leaving atomic_path's block with an exception removes the file unrenamed
+        with contextlib.suppress(_Discarded):
+            self._files.__exit__(_Discarded, _Discarded(), None)
+
+
+class _Discarded(Exception):
+    """Thrown into atomic_path's block by :meth:`AtomicFile.discard`."""
+
+
 def _check_writable(dest: str | os.PathLike[str]) -> None:
     """Fail before rendering when ``dest`` clearly cannot be written."""
     dest = Path(dest)
@@ -107,7 +133,7 @@ def _check_writable(dest: str | os.PathLike[str]) -> None:
 
 
 def check_target(spec: OutputSpec) -> None:
-    if spec.kind in ("still", "gif", "wav"):
+    if spec.kind in ("still", "gif", "video", "wav"):
         _check_writable(spec.target)
     elif spec.kind == "sequence":
         _check_writable(spec.target % 0)

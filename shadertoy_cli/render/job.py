@@ -11,7 +11,7 @@ import shutil
 import subprocess
 from pathlib import Path
 from dataclasses import dataclass
-from typing import BinaryIO, Callable
+from typing import TYPE_CHECKING, BinaryIO, Callable
 
 from shadertoy_cli import __version__
 
@@ -22,9 +22,13 @@ from shadertoy_cli.chapters import find_chapter
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
-                                  render_sound_blocks)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
+                                      plan_frames, render_sound_blocks)
 from shadertoy_cli.shader import Shader, load_shader
+
+if TYPE_CHECKING:
+    from shadertoy_cli.media.soundtrack import Soundtrack
+    from shadertoy_cli.media.video import VideoPlan
 
 DEFAULT_SIZE = (640, 360)
 DEFAULT_GIF_FPS = 30.0
@@ -50,6 +54,13 @@ class RenderJob:
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
+    # video (media/video.py): codec, quality and soundtrack
+    codec: str | None = None
+    crf: float | None = None
+    bitrate: int | None = None  # bits per second
+    pix_fmt: str | None = None
+    audio: str | None = None  # an audio file muxed as the soundtrack
+    no_audio: bool = False
 
 
 @dataclass(frozen=True)
@@ -62,6 +73,7 @@ class ResolvedJob:
     emit: list[bool]
     fps: float
     duration: float = 0.0  # audio only
+    video: VideoPlan | None = None
 
 
 def resolve(job: RenderJob) -> ResolvedJob:
@@ -72,6 +84,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
     chapter = find_chapter(folder.name) if (folder / "chapter.toml").is_file() else None
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
+    _check_video_options(job, spec)
     if spec.kind == "wav":
         if job.frames is not None or job.time is not None or job.frame is not None:
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
@@ -101,15 +114,33 @@ def resolve(job: RenderJob) -> ResolvedJob:
     else:
         if job.duration is not None or job.frames is not None or job.start is not None:
             raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
-                             "for .gif, frame sequences and raw streams")
+                             "for .gif, video, frame sequences and raw streams")
         fps = job.fps or DEFAULT_FPS
         t = job.time
         if t is None and job.frame is None:
             t = chapter.still_time if chapter else 0.0
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
+    video = None
+    if spec.kind == "video":
+        from shadertoy_cli.media.video import plan_video
+
+        video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
+                           bitrate=job.bitrate, pix_fmt=job.pix_fmt)
     # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
     frames, emit = plan_frames(shader, frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps)
+    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video)
+
+
+def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
+    given = [name for name, value in (("--codec", job.codec), ("--crf", job.crf),
+                                      ("--bitrate", job.bitrate), ("--pix-fmt", job.pix_fmt),
+                                      ("--audio", job.audio), ("--no-audio", job.no_audio or None))
+             if value is not None]
+    if given and spec.kind != "video":
+        raise UsageError(f"{', '.join(given)}: for video outputs only "
+                         f"({', '.join(sorted(output.VIDEO_EXTENSIONS))})")
+    if job.audio is not None and job.no_audio:
+        raise UsageError("give --audio FILE or --no-audio, not both")
 
 
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
@@ -129,9 +160,8 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                               stand_in=job.stand_in)
     total = sum(r.emit)
     written: list[str] = []
-    if spec.kind in ("gif", "sequence"):
-        writer = (output.GifWriter(spec.target, r.fps) if spec.kind == "gif"
-                  else output.SequenceWriter(spec.target))
+    if spec.kind in ("gif", "sequence", "video"):
+        writer = _frame_writer(job, r)
         with writer:  # each frame is encoded while the next is drawn
             for i, arr in enumerate(frames_iter, 1):
                 writer.add(arr)
@@ -155,6 +185,38 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
         output.write_still(spec.target, arr)
         written.append(spec.target)
     return written
+
+
+def _frame_writer(job: RenderJob, r: ResolvedJob) -> output.FrameWriter:
+    if r.spec.kind == "gif":
+        return output.GifWriter(r.spec.target, r.fps)
+    if r.spec.kind == "sequence":
+        return output.SequenceWriter(r.spec.target)
+    from shadertoy_cli.media.video import VideoWriter
+
+    assert r.video is not None
+    return VideoWriter(r.spec.target, r.video, _soundtrack(job, r))
+
+
+def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
+    """The video's audio: --audio FILE, else the Sound pass, as long as the video and from the
+    sample that plays at its first frame (drawn before the frames: one GL worker)."""
+    from shadertoy_cli.media import soundtrack
+
+    assert r.video is not None
+    count = sum(r.emit)
+    start = job.start or 0.0
+    if job.no_audio:
+        return None
+    if job.audio is not None:
+        return soundtrack.file_track(job.audio, start, float(count / r.video.rate))
+    if "Sound" not in r.shader.passes:
+        return None
+    rate = sound.SAMPLE_RATE
+    first = round(start * rate)
+    return soundtrack.sound_pass_track(
+        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout), first,
+        r.video.samples_at(count, rate), rate)
 
 
 def environment_info() -> dict[str, str]:
