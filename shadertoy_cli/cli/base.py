@@ -34,6 +34,9 @@ class Group(click.Group):
 class SizeType(click.ParamType):
     name = "WxH"
 
+    def __init__(self, max_side: int = 16384) -> None:
+        self.max_side = max_side
+
     def convert(self, value: Any, param: Any, ctx: Any) -> tuple[int, int]:
         if isinstance(value, tuple):
             return value
@@ -41,8 +44,8 @@ class SizeType(click.ParamType):
             w, h = (int(x) for x in str(value).lower().split("x"))
         except ValueError:
             self.fail(f"{value!r} is not a size like 640x360", param, ctx)
-        if not (1 <= w <= 16384 and 1 <= h <= 16384):
-            self.fail(f"size {w}x{h} is out of range (1..16384 each side)", param, ctx)
+        if not (1 <= w <= self.max_side and 1 <= h <= self.max_side):
+            self.fail(f"size {w}x{h} is out of range (1..{self.max_side} each side)", param, ctx)
         return w, h
 
 

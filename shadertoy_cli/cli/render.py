@@ -35,8 +35,8 @@ class BitrateType(click.ParamType):
               help="Output: .png .exr .jpg (a still), .gif (an animation), .mp4 .webm .mov "
                    ".mkv (a video, with the Sound pass as its track), a pattern like "
                    "frames/%04d.png (a sequence), .wav (the Sound pass), or - for stdout.")
-@click.option("--size", type=SizeType(), help="Render size, e.g. 640x360 (default: the "
-              "chapter's size, else 640x360).")
+@click.option("--size", type=SizeType(max_side=65536), help="Render size, e.g. 640x360 "
+              "(default: the chapter's size, else 640x360); over 16384 a side needs --tile.")
 @click.option("--time", "time_", type=float, callback=positive("--time", True),
               help="iTime of a still (implies iFrame = round(T*fps)).")
 @click.option("--frame", type=int, callback=positive("--frame", True),
@@ -79,12 +79,26 @@ class BitrateType(click.ParamType):
               help="An audio file to use as the video's track instead of the Sound pass "
                    "(from --start on, cut to the video's length).")
 @click.option("--no-audio", is_flag=True, help="A video without a sound track.")
+@click.option("--ssaa", type=click.IntRange(1, 16), default=1, show_default=True,
+              help="Supersample: draw N times the size each side (iResolution the large size), "
+                   "then filter down.")
+@click.option("--ssaa-filter", type=click.Choice(["lanczos3", "blackman-harris", "box"]),
+              default="lanczos3", show_default=True,
+              help="OpenImageIO's filter for --ssaa (box: the plain N x N average).")
+@click.option("--tile", type=SizeType(), help="Draw a still in tiles of WxH (fragCoord and "
+              "iResolution those of the whole image; --timeout per tile), written a band at a "
+              "time: for stills over 16384 a side or draws a GPU watchdog would stop.")
+@click.option("--motion-blur", type=click.IntRange(1, 256), default=1, show_default=True,
+              help="Average N sub-frames per frame over the open shutter (Image-only shaders).")
+@click.option("--shutter", type=click.FloatRange(0, 1, min_open=True), default=0.5,
+              show_default=True,
+              help="Part of each frame's interval the shutter is open for --motion-blur.")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
            nframes: int | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
            stand_in: str | None, no_zero_init: bool, codec: str | None, crf: float | None,
-           bitrate: int | None, pix_fmt: str | None, audio_file: str | None,
-           no_audio: bool) -> None:
+           bitrate: int | None, pix_fmt: str | None, audio_file: str | None, no_audio: bool,
+           ssaa: int, ssaa_filter: str, tile: Any, motion_blur: int, shutter: float) -> None:
     """Render SHADER (a .glsl file, a shader folder or a chapter) to an image, animation or
     video."""
     from shadertoy_cli.render import job as jobs
@@ -98,7 +112,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
         timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init,
         stand_in=stand_in, codec=codec, crf=crf, bitrate=bitrate, pix_fmt=pix_fmt,
-        audio=audio_file, no_audio=no_audio,
+        audio=audio_file, no_audio=no_audio, ssaa=ssaa, ssaa_filter=ssaa_filter, tile=tile,
+        motion_blur=motion_blur, shutter=shutter,
     )
     show_progress = sys.stderr.isatty()
     bar_ctx: Any = None

@@ -141,20 +141,28 @@ def check_target(spec: OutputSpec) -> None:
 
 # --- stills ---------------------------------------------------------------------------------
 
-def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
-                fast: bool = False) -> None:
+def still_spec(width: int, height: int, channels: int, is_float: bool,
+               fmt_name: str | None = None, fast: bool = False) -> Any:
+    """The OpenImageIO spec a still is written with (EXR zip-compressed, JPEG at quality 95)."""
     import OpenImageIO as oiio
 
-    h, w, c = arr.shape
-    fmt = oiio.FLOAT if arr.dtype == np.float32 else oiio.UINT8
-    spec = oiio.ImageSpec(w, h, c, fmt)
-    if arr.dtype == np.float32:
+    spec = oiio.ImageSpec(width, height, channels, oiio.FLOAT if is_float else oiio.UINT8)
+    if is_float:
         spec.attribute("compression", "zip")
     if fmt_name == "jpeg":
         spec.attribute("Compression", "jpeg:95")
     if fast:
         spec.attribute("png:compressionLevel", 1)
     spec.attribute("Software", "shadertoy-cli")
+    return spec
+
+
+def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
+                fast: bool = False) -> None:
+    import OpenImageIO as oiio
+
+    h, w, c = arr.shape
+    spec = still_spec(w, h, c, arr.dtype == np.float32, fmt_name, fast)
     out = oiio.ImageOutput.create(path)
     if out is None:
         raise OutputError(f"{path}: error: cannot write: {oiio.geterror()}")
@@ -167,12 +175,9 @@ def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
         out.close()
 
 
-def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
-    """One frame to ``path``; the format follows the extension. EXR keeps float values.
-
-    ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
-    path = str(path)
-    ext = Path(path).suffix.lower()
+def still_data(arr: np.ndarray, ext: str) -> np.ndarray:
+    """A frame as a still of extension ``ext`` stores it: float for EXR (uint8 scaled to 0..1),
+    RGBA8 otherwise, and no alpha in a JPEG (the Image pass's alpha is 1 anyway)."""
     if ext == ".exr":
         data = arr.astype(np.float32) if arr.dtype != np.float32 else arr
         if arr.dtype == np.uint8:
@@ -181,8 +186,16 @@ def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = F
         data = to_rgba8(arr)
     else:
         data = arr
-    if ext in (".jpg", ".jpeg"):
-        data = data[..., :3]  # JPEG has no alpha; the Image pass's alpha is 1 anyway
+    return data[..., :3] if ext in (".jpg", ".jpeg") else data
+
+
+def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
+    """One frame to ``path``; the format follows the extension. EXR keeps float values.
+
+    ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
+    path = str(path)
+    ext = Path(path).suffix.lower()
+    data = still_data(arr, ext)
     with atomic_path(path) as tmp:
         _oiio_write(tmp, data, "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
 

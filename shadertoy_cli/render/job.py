@@ -22,8 +22,9 @@ from shadertoy_cli.chapters import find_chapter
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
-                                      plan_frames, render_sound_blocks)
+from shadertoy_cli.render import motion_blur, supersample, tiles
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
+                                      iter_frames, plan_frames, render_sound_blocks)
 from shadertoy_cli.shader import Shader, load_shader
 
 if TYPE_CHECKING:
@@ -61,6 +62,12 @@ class RenderJob:
     pix_fmt: str | None = None
     audio: str | None = None  # an audio file muxed as the soundtrack
     no_audio: bool = False
+    # print quality (render/supersample.py, tiles.py, motion_blur.py)
+    ssaa: int = 1
+    ssaa_filter: str = supersample.DEFAULT_FILTER
+    tile: tuple[int, int] | None = None
+    motion_blur: int = 1
+    shutter: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -89,6 +96,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if job.frames is not None or job.time is not None or job.frame is not None:
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
                              "--time/--frame/--frames")
+        if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
+            raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
         return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
                            job.duration or sound.DEFAULT_DURATION)
     multi = spec.multi_frame or animated_stdout
@@ -120,6 +129,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is None and job.frame is None:
             t = chapter.still_time if chapter else 0.0
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
+    _check_quality(job, spec, shader, size)
     video = None
     if spec.kind == "video":
         from shadertoy_cli.media.video import plan_video
@@ -128,6 +138,9 @@ def resolve(job: RenderJob) -> ResolvedJob:
                            bitrate=job.bitrate, pix_fmt=job.pix_fmt)
     # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
     frames, emit = plan_frames(shader, frames)
+    if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
+        frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
+        emit = [True] * len(frames)
     return ResolvedJob(shader, spec, size, frames, emit, fps, video=video)
 
 
@@ -143,6 +156,24 @@ def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
         raise UsageError("give --audio FILE or --no-audio, not both")
 
 
+def _check_quality(job: RenderJob, spec: output.OutputSpec, shader: Shader,
+                   size: tuple[int, int]) -> None:
+    """--ssaa, --tile and --motion-blur: whether they fit this output and shader."""
+    supersample.check(job.ssaa, job.ssaa_filter)
+    motion_blur.check(shader, job.motion_blur, job.shutter)
+    big = (size[0] * job.ssaa, size[1] * job.ssaa)
+    if job.tile is not None:
+        if spec.kind != "still":
+            raise UsageError("--tile renders one still in tiles, written as it goes: give -o "
+                             f"a {', '.join(sorted(output.STILL_EXTENSIONS))} file")
+        tiles.check_tiling(shader, size, job.tile, job.ssaa, job.ssaa_filter)
+    elif max(big) > MAX_SIZE:
+        drawn = f"{big[0]}x{big[1]}" + (f" ({size[0]}x{size[1]} at --ssaa {job.ssaa})"
+                                         if job.ssaa > 1 else "")
+        raise UsageError(f"{drawn} is more than GL draws at once ({MAX_SIZE} each side); add "
+                         "--tile 4096x4096 to draw a still in tiles")
+
+
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
                stdout: BinaryIO | None = None) -> list[str]:
     """Render ``job``; returns the paths written (empty for stdout)."""
@@ -154,11 +185,22 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
                         samples)
         return [spec.target]
-    frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
-                              zero_init=job.zero_init, timeout=job.timeout,
-                              compile_timeout=job.compile_timeout, emit=r.emit,
-                              stand_in=job.stand_in)
-    total = sum(r.emit)
+    render_kw = dict(zero_init=job.zero_init, timeout=job.timeout,
+                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+    if job.tile is not None:
+        from shadertoy_cli.media.scanlines import BandWriter
+
+        with BandWriter(spec.target, *r.size) as band_writer:
+            tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
+                               tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
+                               float_output=spec.wants_float, progress=progress, **render_kw)
+        return [spec.target]
+    big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
+    frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
+                              emit=r.emit, **render_kw)
+    frames_iter = motion_blur.average(frames_iter, job.motion_blur)
+    frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
+    total = sum(r.emit) // job.motion_blur
     written: list[str] = []
     if spec.kind in ("gif", "sequence", "video"):
         writer = _frame_writer(job, r)
@@ -204,7 +246,7 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     from shadertoy_cli.media import soundtrack
 
     assert r.video is not None
-    count = sum(r.emit)
+    count = sum(r.emit) // job.motion_blur
     start = job.start or 0.0
     if job.no_audio:
         return None
