@@ -399,3 +399,23 @@ def test_a_new_gl_worker_never_frees_the_parents_ffmpeg_objects(picture, tmp_pat
     arr = api.render_frame(image("c = vec4(1.0, 0.5, 0.0, 1.0);"), (4, 4), compile_timeout=20)
     assert tuple(arr[0, 0]) == (255, 128, 0, 255)
     gc.collect()
+
+
+def test_the_gl_worker_dies_of_sigterm_whatever_the_parents_handler():
+    """The CLI catches SIGTERM to clean up; the forked worker must not inherit that handler:
+    multiprocessing stops daemon processes with SIGTERM at exit and waits for them, and a Python
+    handler runs only when the worker's blocked read returns (the CLI then hung at exit)."""
+    from shadertoy_cli.render import api
+    from tests.conftest import image
+
+    old = signal.signal(signal.SIGTERM, lambda *a: None)
+    try:
+        api._drop_worker()
+        api.render_frame(image("c = vec4(1.0);"), (2, 2))
+        pid = api._shared.proc.pid
+        with open(f"/proc/{pid}/status") as f:
+            caught = int(next(l for l in f if l.startswith("SigCgt:")).split()[1], 16)
+        assert not caught & (1 << (signal.SIGTERM - 1))
+    finally:
+        signal.signal(signal.SIGTERM, old)
+        api._drop_worker()

@@ -142,8 +142,11 @@ def _worker_main(conn: Any) -> None:
     from shadertoy_cli.render.gl import Renderer, SoundRenderer, create_context, gl_info
 
     # Ctrl-C reaches the whole process group: the parent stops the render and this worker
-    # with it, so the worker has no traceback of its own to print
+    # with it, so the worker has no traceback of its own to print. SIGTERM kills it at once,
+    # whatever handler the parent had (multiprocessing stops daemons with it at exit, and a
+    # Python handler would run only once this thread's blocking read returned: never).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     ctx = None
     out = _Outbox(conn)
     while True:
