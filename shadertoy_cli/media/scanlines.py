@@ -18,6 +18,10 @@ from shadertoy_cli.errors import OutputError
 from shadertoy_cli.media.output import AtomicFile, still_data, still_spec
 
 
+#: Bytes of rows handed to OpenImageIO at once (measured: one call holds ~6 times its rows)
+CHUNK_BYTES = 4 << 20
+
+
 class BandWriter:
     """A ``width`` x ``height`` still at ``path``, written top to bottom in bands of rows."""
 
@@ -46,11 +50,14 @@ class BandWriter:
         if w != self.width or self.next_row + h > self.height:
             raise ValueError(f"band {w}x{h} at row {self.next_row} does not fit "
                              f"{self.width}x{self.height}")
-        data = np.ascontiguousarray(still_data(rows, self.ext))
-        if not self._out.write_scanlines(self.next_row, self.next_row + h, 0, data):
-            error = self._out.geterror()
-            raise OutputError(f"cannot write: {error}", path=self.path)
-        self.next_row += h
+        # a few MiB per call: OpenImageIO copies what one call is given several times over
+        step = max(1, CHUNK_BYTES // max(1, rows[0].nbytes))
+        for y in range(0, h, step):
+            data = np.ascontiguousarray(still_data(rows[y:y + step], self.ext))
+            if not self._out.write_scanlines(self.next_row, self.next_row + len(data), 0, data):
+                error = self._out.geterror()
+                raise OutputError(f"cannot write: {error}", path=self.path)
+            self.next_row += len(data)
 
     def close(self) -> None:
         """Finish the file and rename it into place (every row must have been written)."""
