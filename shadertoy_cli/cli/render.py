@@ -43,8 +43,8 @@ class BitrateType(click.ParamType):
               help="iFrame of a still (implies iTime = N/fps).")
 @click.option("--fps", type=FpsType(),
               help="Frames per second, e.g. 30, 29.97 or 30000/1001: iFrameRate, iTimeDelta = "
-                   "1/fps, and the GIF's or video's speed (default 60 for stills, the "
-                   "chapter's GIF fps or 30 for animations).")
+                   "1/fps, and the GIF's or video's speed (default 60 for stills, 30 for "
+                   "video, the chapter's GIF fps or 30 for other animations).")
 @click.option("--start", type=float, callback=positive("--start", True),
               help="iTime of an animation's first frame (default 0).")
 @click.option("--duration", type=float, callback=positive("--duration"),

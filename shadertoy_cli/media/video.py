@@ -43,7 +43,10 @@ class VideoCodec:
 
 
 CODECS: dict[str, VideoCodec] = {c.name: c for c in (
-    VideoCodec("h264", "libx264", "yuv420p", 18, {"preset": "medium"}),
+    # x264's medium preset looks 40 frames ahead; 10 leaves less to encode after the last draw
+    # (docs/bench.md), for files the same size within a few percent
+    VideoCodec("h264", "libx264", "yuv420p", 18, {"preset": "medium",
+                                                   "x264-params": "rc-lookahead=10"}),
     VideoCodec("hevc", "libx265", "yuv420p", 20, {"preset": "medium",
                                                    "x265-params": "log-level=error"}),
     VideoCodec("vp9", "libvpx-vp9", "yuv420p", 24, {"deadline": "good", "cpu-used": "4",

@@ -33,6 +33,7 @@ if TYPE_CHECKING:
 
 DEFAULT_SIZE = (640, 360)
 DEFAULT_GIF_FPS = 30.0
+DEFAULT_VIDEO_FPS = 30.0
 DEFAULT_DURATION = 3.0
 MAX_GIF_FPS = 50.0
 
@@ -108,7 +109,9 @@ def resolve(job: RenderJob) -> ResolvedJob:
             raise UsageError("--time/--frame choose a still; for an animation use --start and "
                              "--duration or --frames")
         gif = chapter.gif if chapter else {}
-        fps = job.fps or float(gif.get("fps", DEFAULT_GIF_FPS))
+        # a chapter's GIF rate is chosen for GIF sizes; a video plays at DEFAULT_VIDEO_FPS
+        fps = job.fps or (DEFAULT_VIDEO_FPS if spec.kind == "video"
+                          else float(gif.get("fps", DEFAULT_GIF_FPS)))
         if spec.kind == "gif" and fps > MAX_GIF_FPS:
             raise UsageError(f"--fps {fps:g} is too fast for a GIF: its delays are whole "
                              "centiseconds and browsers play delays under 20 ms at 100 ms; use "
