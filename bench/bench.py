@@ -9,6 +9,10 @@
 3. Per-stage costs: context, compile, draw, readback, encode.
 4. The GIF encoder, chosen by measurement: speed, file size, and banding on a gradient.
 5. Lint (when bench/bench_lint.py is present): linting 100 shaders against glslangValidator alone.
+6. Video: a 60-frame 640x360 MP4 of the draw-heavy shader against its pure draw (bar 1.3x), with
+   the GIF of the same frames beside it.
+7. A 16384x16384 tiled PNG: peak memory of the render's processes against the image's RGBA8
+   size (bar 1.5x).
 
 Prints a report; `--json PATH` also writes the numbers.
 """
@@ -268,11 +272,76 @@ def bench_gif_encoders(tmp: Path) -> dict:
     return out
 
 
+def mp4_job(shader, frames, path) -> float:
+    """A 60-frame MP4 as `shadertoy render -o x.mp4` writes it (H.264 CRF 18, on the writer's
+    thread), first frame excluded as for the GIF; closing (the encoder's flush) included."""
+    from shadertoy_cli.media.video import VideoWriter, plan_video
+
+    it = iter_frames(shader, SIZE, frames)
+    video = VideoWriter(path, plan_video(".mp4", SIZE, FPS))
+    video.add(next(it))
+    t0 = time.perf_counter()
+    for arr in it:
+        video.add(arr)
+    video.close()
+    return (time.perf_counter() - t0) * len(frames) / (len(frames) - 1)
+
+
+def bench_video(tmp: Path) -> dict:
+    shader = load_shader(ROOT / "shaders" / "marcher.glsl")
+    frames = timeline(count=FRAMES, fps=FPS)
+    draws, mp4s, gifs = [], [], []
+    for rep in range(REPS):  # interleaved, as bench_overlap
+        draws.append(pure_draw(shader, frames)[0])
+        mp4s.append(mp4_job(shader, frames, tmp / "marcher.mp4"))
+        gifs.append(gif_job(shader, frames, tmp / "marcher.gif"))
+    draw, mp4, gif = min(draws), min(mp4s), min(gifs)
+    return {"draw_ms_per_frame": 1000 * draw / FRAMES, "mp4_ratio": mp4 / draw,
+            "gif_ratio": gif / draw, "mp4_bytes": (tmp / "marcher.mp4").stat().st_size,
+            "runs_ms_per_frame": {k: [round(1000 * v / FRAMES, 2) for v in vs]
+                                  for k, vs in (("draw", draws), ("mp4", mp4s), ("gif", gifs))}}
+
+
+#: Runs the CLI, then reports the peak resident memory of its process and of the largest child
+#: it waited for (the GL worker, stopped and reaped at exit before this runs: atexit is LIFO).
+_PEAK_RSS = r"""
+import atexit, json, resource, runpy, sys
+def report():
+    kib = lambda who: resource.getrusage(who).ru_maxrss
+    sys.stderr.write('PEAK ' + json.dumps({'cli_kib': kib(resource.RUSAGE_SELF),
+                                           'worker_kib': kib(resource.RUSAGE_CHILDREN)}) + '\n')
+atexit.register(report)
+sys.argv = ['shadertoy'] + sys.argv[1:]
+runpy.run_module('shadertoy_cli', run_name='__main__')
+"""
+
+
+def bench_tiled_still(tmp: Path, side: int = 16384, tile: int = 4096) -> dict:
+    """Peak memory of a side x side tiled PNG render, in a process of its own."""
+    out = tmp / "big.png"
+    cmd = [sys.executable, "-c", _PEAK_RSS, "render", str(ROOT / "shaders" / "plasma.glsl"),
+           "-o", str(out), "--size", f"{side}x{side}", "--tile", f"{tile}x{tile}"]
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        return {"error": p.stderr.strip()[-2000:]}
+    peak = json.loads(p.stderr.split("PEAK ", 1)[1].splitlines()[0])
+    rgba8 = side * side * 4
+    cli, worker = peak["cli_kib"] * 1024, peak["worker_kib"] * 1024
+    size = out.stat().st_size
+    out.unlink()
+    return {"size": f"{side}x{side}", "tile": f"{tile}x{tile}", "rgba8_mib": rgba8 / 2 ** 20,
+            "cli_peak_mib": cli / 2 ** 20, "worker_peak_mib": worker / 2 ** 20,
+            "cli_ratio": cli / rgba8, "both_ratio": (cli + worker) / rgba8,
+            "png_mib": size / 2 ** 20, "wall_s": wall}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", type=Path)
     ap.add_argument("--skip", action="append", default=[],
-                    help="overlap|ablation|startup|stages|gif|lint")
+                    help="overlap|ablation|startup|stages|gif|lint|video|tiles")
     args = ap.parse_args()
     report: dict = {"cpu_count": os.cpu_count(),
                     "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "(default)")}
@@ -288,6 +357,10 @@ def main() -> int:
             report["startup"] = bench_startup()
         if "gif" not in args.skip:
             report["gif_encoders"] = bench_gif_encoders(tmp)
+        if "video" not in args.skip:
+            report["video"] = bench_video(tmp)
+        if "tiles" not in args.skip:
+            report["tiled_still"] = bench_tiled_still(tmp)
     if "lint" not in args.skip and (ROOT / "bench" / "bench_lint.py").is_file():
         from bench_lint import bench_lint
 
@@ -302,6 +375,23 @@ def main() -> int:
                 verdict = "ok" if r[k] <= 1.5 else "OVER the 1.5x bar"
                 ok &= r[k] <= 1.5
                 print(f"{name} {k}: {r[k]:.2f}x pure draw ({verdict})")
+    if "video" in report:
+        r = report["video"]
+        ok &= r["mp4_ratio"] <= 1.3
+        print(f"marcher 60-frame MP4: {r['mp4_ratio']:.2f}x pure draw "
+              f"({'ok' if r['mp4_ratio'] <= 1.3 else 'OVER the 1.3x bar'}); "
+              f"the GIF of the same frames {r['gif_ratio']:.2f}x")
+    if "tiled_still" in report:
+        r = report["tiled_still"]
+        if "error" in r:
+            ok = False
+            print(f"tiled still failed: {r['error']}")
+        else:
+            ok &= r["both_ratio"] < 1.5
+            print(f"{r['size']} PNG in {r['tile']} tiles: peak {r['cli_peak_mib']:.0f} MiB "
+                  f"(CLI) + {r['worker_peak_mib']:.0f} MiB (GL worker) = {r['both_ratio']:.2f}x "
+                  f"its {r['rgba8_mib']:.0f} MiB of RGBA8 "
+                  f"({'ok' if r['both_ratio'] < 1.5 else 'OVER the 1.5x bar'})")
     if "lint" in report:
         r = report["lint"]
         ok &= r["ratio"] <= 1.5
