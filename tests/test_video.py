@@ -419,3 +419,10 @@ def test_the_gl_worker_dies_of_sigterm_whatever_the_parents_handler():
     finally:
         signal.signal(signal.SIGTERM, old)
         api._drop_worker()
+
+
+def test_a_chapter_video_is_30_fps_not_the_chapters_gif_rate(tmp_path):
+    out = tmp_path / "chapter.mkv"
+    render_ok("01", "-o", str(out), "--size", "32x18", "--duration", "0.1")
+    frames, times, _ = decode_video(out)
+    assert len(frames) == 3 and times[-1] == Fraction(67, 1000)  # 30 fps, not the GIF's 20
