@@ -314,6 +314,13 @@ def test_motion_blur_in_a_video_equals_the_blurred_stills(shader_file, tmp_path)
         assert np.array_equal(frame, still[..., :3])
 
 
+def test_tiled_motion_blur_equals_untiled(shader_file, tmp_path):
+    p = str(shader_file(DISC))
+    args = ("--size", "64x16", "--time", "0.02", "--fps", "10", "--motion-blur", "5")
+    whole = render(tmp_path, p, "whole.png", *args)
+    assert np.array_equal(render(tmp_path, p, "tiled.png", *args, "--tile", "24x8"), whole)
+
+
 def test_motion_blur_refuses_shaders_with_buffers(buffers):
     r = run("render", buffers, "-o", "x.png", "--motion-blur", "4")
     assert r.exit_code == 2

@@ -22,7 +22,7 @@ import numpy as np
 
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import FrameInputs
-from shadertoy_cli.render import supersample
+from shadertoy_cli.render import motion_blur, supersample
 from shadertoy_cli.render.api import MAX_SIZE, iter_frames, needs_history
 from shadertoy_cli.shader import Shader
 
@@ -93,8 +93,9 @@ def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameIn
                  tile: tuple[int, int], ssaa: int = 1,
                  filter_name: str = supersample.DEFAULT_FILTER, float_output: bool = False,
                  progress: Callable[[int, int], None] | None = None, **render: Any) -> None:
-    """Draw the one emitted frame of ``frames`` as a ``size`` still in tiles and hand each band
-    of rows, top first, to ``write_band``. ``render`` goes to
+    """Draw the emitted frames of ``frames`` as one ``size`` still in tiles, their average
+    (the sub-frames of ``--motion-blur``; usually there is one), and hand each band of rows,
+    top first, to ``write_band``. ``render`` goes to
     :func:`~shadertoy_cli.render.api.iter_frames` (timeouts apply to each tile)."""
     width, height = size
     big = (width * ssaa, height * ssaa)
@@ -104,12 +105,9 @@ def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameIn
     for row in bands:
         band: np.ndarray | None = None
         for t in row:
-            arr = None
-            for arr in iter_frames(shader, (t.rw, t.rh), frames, emit=emit,
-                                   float_output=float_output,
-                                   tile=(t.rx, t.ry) + big, **render):
-                pass
-            assert arr is not None
+            drawn = iter_frames(shader, (t.rw, t.rh), frames, emit=emit,
+                                float_output=float_output, tile=(t.rx, t.ry) + big, **render)
+            arr = next(motion_blur.average(drawn, sum(emit)))
             if ssaa > 1:
                 arr = supersample.downsample(arr, ssaa, filter_name, full=size,
                                              origin=(t.rx, t.ry), box=(t.x, t.y, t.w, t.h))
