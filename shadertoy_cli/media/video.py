@@ -217,11 +217,13 @@ class VideoWriter(FrameWriter):
         options = dict(plan.container.options)
         if plan.container.format in ("mp4", "mov"):
             options["movie_timescale"] = str(_movie_timescale(plan, soundtrack))
+        self._container: Any = None
+        self._audio: Any = None  # the audio stream, and the resampler feeding its encoder
+        self._resampler: Any = None
         try:
             self._container = av.open(self._tmp, "w", format=plan.container.format,
                                       options=options)
-            self._video = self._add_video(plan)
-            self._audio = self._resampler = None
+            self._video: Any = self._add_video(plan)
             if soundtrack is not None and len(soundtrack.samples):
                 self._add_audio(soundtrack)
         except Exception as e:
@@ -235,7 +237,7 @@ class VideoWriter(FrameWriter):
         vc = plan.codec
         if vc.encoder == "libsvtav1":
             _svt_quiet()
-        stream = self._container.add_stream(vc.encoder, rate=plan.rate)
+        stream: Any = self._container.add_stream(vc.encoder, rate=plan.rate)
         stream.width, stream.height = plan.size
         stream.pix_fmt = plan.pix_fmt
         cc = stream.codec_context
@@ -265,7 +267,7 @@ class VideoWriter(FrameWriter):
         codec = av.codec.Codec(name, "w")
         rates = codec.audio_rates
         rate = track.rate if not rates or track.rate in rates else 48000
-        stream = self._container.add_stream(name, rate=rate)
+        stream: Any = self._container.add_stream(name, rate=rate)
         stream.layout = "stereo"
         fmts = [f.name for f in codec.audio_formats or ()]
         stream.format = "s16" if "s16" in fmts or not fmts else fmts[0]

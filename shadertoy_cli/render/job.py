@@ -11,7 +11,7 @@ import shutil
 import subprocess
 from pathlib import Path
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, BinaryIO, Callable
+from typing import TYPE_CHECKING, Any, BinaryIO, Callable
 
 from shadertoy_cli import __version__
 
@@ -188,7 +188,7 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
                         samples)
         return [spec.target]
-    render_kw = dict(zero_init=job.zero_init, timeout=job.timeout,
+    render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
                      compile_timeout=job.compile_timeout, stand_in=job.stand_in)
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter

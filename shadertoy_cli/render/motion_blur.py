@@ -44,7 +44,7 @@ def subframes(frames: Sequence[FrameInputs], n: int, shutter: float = 0.5) -> li
     """Each frame as its ``n`` sub-frames, in order."""
     if n == 1:
         return list(frames)
-    out = []
+    out: list[FrameInputs] = []
     for f in frames:
         exposure = shutter / f.fps
         out.extend(replace(f, time=f.time + exposure * (k + 0.5) / n) for k in range(n))
