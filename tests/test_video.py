@@ -221,6 +221,8 @@ def test_mp4_is_h264_yuv420p_faststart_aac_at_29_97(picture, tmp_path):
     check_lossy_frames(frames, pngs(tmp_path, picture, *args))
     data = out.read_bytes()
     assert data.index(b"moov") < data.index(b"mdat")  # +faststart: plays while downloading
+    # x264 writes its settings into the stream: constant quality 18, 10 frames of lookahead
+    assert b" crf=18.0 " in data and b" rc_lookahead=10 " in data
     pcm, astream = decode_audio(out)
     assert astream.codec == "aac"
     wav = wav_samples(tmp_path, picture, repr(6 / 29.97))
@@ -259,6 +261,8 @@ def test_bitrate_and_pix_fmt_override(shader_file, tmp_path):
               "--pix-fmt", "yuv444p", "--bitrate", "500k")
     frames, _, stream = decode_video(out)
     assert stream.pix_fmt == "yuv444p" and frames[0].shape == (35, 63, 3)
+    data = out.read_bytes()
+    assert b" rc=abr " in data and b" bitrate=500 " in data and b"crf=" not in data
 
 
 # --- the soundtrack ---------------------------------------------------------------------------
