@@ -38,6 +38,9 @@ class Group(click.Group):
 class SizeType(click.ParamType):
     name = "WxH"
 
+    def __init__(self, max_side: int = MAX_SIZE) -> None:
+        self.max_side = max_side
+
     def convert(self, value: Any, param: Any, ctx: Any) -> tuple[int, int]:
         if isinstance(value, tuple):
             return value
@@ -45,9 +48,28 @@ class SizeType(click.ParamType):
             w, h = (int(x) for x in str(value).lower().split("x"))
         except ValueError:
             self.fail(f"{value!r} is not a size like 640x360", param, ctx)
-        if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
-            self.fail(f"size {w}x{h} is out of range (1..{MAX_SIZE} each side)", param, ctx)
+        if not (1 <= w <= self.max_side and 1 <= h <= self.max_side):
+            self.fail(f"size {w}x{h} is out of range (1..{self.max_side} each side)", param, ctx)
         return w, h
+
+
+class FpsType(click.ParamType):
+    """A frame rate as a decimal (29.97) or a fraction (30000/1001), as a float."""
+
+    name = "FPS"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> float:
+        if isinstance(value, (int, float)):
+            return float(value)
+        text = str(value).strip()
+        try:
+            num, _, den = text.partition("/")
+            fps = float(num) / float(den) if den else float(num)
+        except (ValueError, ZeroDivisionError):
+            self.fail(f"{value!r} is not a frame rate like 30, 29.97 or 30000/1001", param, ctx)
+        if not fps > 0 or fps == float("inf"):
+            self.fail(f"--fps must be > 0, got {value}", param, ctx)
+        return fps
 
 
 class MouseType(click.ParamType):

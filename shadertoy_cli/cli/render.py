@@ -7,8 +7,24 @@ from typing import Any
 
 import click
 
-from shadertoy_cli.cli.base import CONTEXT_SETTINGS, DateType, MouseType, SizeType, positive
+from shadertoy_cli.cli.base import (CONTEXT_SETTINGS, DateType, FpsType, MouseType, SizeType,
+                                    positive)
 from shadertoy_cli.frame import DEFAULT_DATE
+
+
+class BitrateType(click.ParamType):
+    name = "RATE"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> int:
+        from shadertoy_cli.errors import UsageError
+        from shadertoy_cli.media.video import parse_bitrate
+
+        if isinstance(value, int):
+            return value
+        try:
+            return parse_bitrate(value)
+        except UsageError as e:
+            self.fail(e.message, param, ctx)
 
 
 # --- render ---------------------------------------------------------------------------------
@@ -16,17 +32,19 @@ from shadertoy_cli.frame import DEFAULT_DATE
 @click.command(context_settings=CONTEXT_SETTINGS)
 @click.argument("shader")
 @click.option("-o", "--output", required=True,
-              help="Output: .png .exr .jpg (a still), .gif (an animation), a pattern like "
+              help="Output: .png .exr .jpg (a still), .gif (an animation), .mp4 .webm .mov "
+                   ".mkv (a video, with the Sound pass as its track), a pattern like "
                    "frames/%04d.png (a sequence), .wav (the Sound pass), or - for stdout.")
-@click.option("--size", type=SizeType(), help="Render size, e.g. 640x360 (default: the "
-              "chapter's size, else 640x360).")
+@click.option("--size", type=SizeType(max_side=65536), help="Render size, e.g. 640x360 "
+              "(default: the chapter's size, else 640x360); over 16384 a side needs --tile.")
 @click.option("--time", "time_", type=float, callback=positive("--time", True),
               help="iTime of a still (implies iFrame = round(T*fps)).")
 @click.option("--frame", type=int, callback=positive("--frame", True),
               help="iFrame of a still (implies iTime = N/fps).")
-@click.option("--fps", type=float, callback=positive("--fps"),
-              help="Frames per second: iFrameRate, iTimeDelta = 1/fps, and the GIF's speed "
-                   "(default 60 for stills, the chapter's GIF fps or 30 for animations).")
+@click.option("--fps", type=FpsType(),
+              help="Frames per second, e.g. 30, 29.97 or 30000/1001: iFrameRate, iTimeDelta = "
+                   "1/fps, and the GIF's or video's speed (default 60 for stills, 30 for "
+                   "video, the chapter's GIF fps or 30 for other animations).")
 @click.option("--start", type=float, callback=positive("--start", True),
               help="iTime of an animation's first frame (default 0).")
 @click.option("--duration", type=float, callback=positive("--duration"),
@@ -54,12 +72,40 @@ from shadertoy_cli.frame import DEFAULT_DATE
                    "--media`).")
 @click.option("--id", "shader_id", metavar="ID",
               help="For a SHADER.json holding several shaders: which one to render.")
+@click.option("--codec", help="Video codec: h264 (.mp4 default), hevc, vp9 (.webm default), av1, "
+              "prores (.mov default, 4444), ffv1 (.mkv default, lossless).")
+@click.option("--crf", type=float, callback=positive("--crf", True),
+              help="Video constant quality, lower is better (default h264 18, hevc 20, vp9 24, "
+                   "av1 26).")
+@click.option("--bitrate", type=BitrateType(), help="Video bitrate instead of --crf, e.g. 8M.")
+@click.option("--pix-fmt", help="Video pixel format (default yuv420p; prores yuv444p10le, ffv1 "
+              "bgr0); yuv420p needs an even width and height.")
+@click.option("--audio", "audio_file", type=click.Path(exists=True, dir_okay=False),
+              help="An audio file to use as the video's track instead of the Sound pass "
+                   "(from --start on, cut to the video's length).")
+@click.option("--no-audio", is_flag=True, help="A video without a sound track.")
+@click.option("--ssaa", type=click.IntRange(1, 16), default=1, show_default=True,
+              help="Supersample: draw N times the size each side (iResolution the large size), "
+                   "then filter down.")
+@click.option("--ssaa-filter", type=click.Choice(["lanczos3", "blackman-harris", "box"]),
+              default="lanczos3", show_default=True,
+              help="OpenImageIO's filter for --ssaa (box: the plain N x N average).")
+@click.option("--tile", type=SizeType(), help="Draw a still in tiles of WxH (fragCoord and "
+              "iResolution those of the whole image; --timeout per tile), written a band at a "
+              "time: for stills over 16384 a side or draws a GPU watchdog would stop.")
+@click.option("--motion-blur", type=click.IntRange(1, 256), default=1, show_default=True,
+              help="Average N sub-frames per frame over the open shutter (Image-only shaders).")
+@click.option("--shutter", type=click.FloatRange(0, 1, min_open=True), default=0.5,
+              show_default=True,
+              help="Part of each frame's interval the shutter is open for --motion-blur.")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
            nframes: int | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
            stand_in: str | None, no_zero_init: bool, media_dir: str | None,
-           shader_id: str | None) -> None:
-    """Render SHADER to an image, an animation, a frame sequence or sound.
+           shader_id: str | None, codec: str | None, crf: float | None, bitrate: int | None,
+           pix_fmt: str | None, audio_file: str | None, no_audio: bool, ssaa: int,
+           ssaa_filter: str, tile: Any, motion_blur: int, shutter: float) -> None:
+    """Render SHADER to an image, an animation, a video, a frame sequence or sound.
 
     SHADER is a .glsl file, a shader folder, a chapter (number or slug) or the site's JSON
     (SHADER.json, imported into a temporary folder for the render). Missing folders of the
@@ -81,7 +127,9 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
         timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init,
-        stand_in=stand_in, media=media_dir, shader_id=shader_id,
+        stand_in=stand_in, media=media_dir, shader_id=shader_id, codec=codec, crf=crf,
+        bitrate=bitrate, pix_fmt=pix_fmt, audio=audio_file, no_audio=no_audio, ssaa=ssaa,
+        ssaa_filter=ssaa_filter, tile=tile, motion_blur=motion_blur, shutter=shutter,
     )
     show_progress = sys.stderr.isatty()
     bar_ctx: Any = None

@@ -25,6 +25,8 @@ from shadertoy_cli.errors import InputError, OutputError, UsageError
 STILL_EXTENSIONS = {".png", ".exr", ".jpg", ".jpeg"}
 ANIMATION_EXTENSIONS = {".gif"}
 AUDIO_EXTENSIONS = {".wav"}
+#: containers written by media/video.py (its CONTAINERS says what each holds)
+VIDEO_EXTENSIONS = {".mp4", ".webm", ".mov", ".mkv"}
 _PATTERN_RE = re.compile(r"%0?\d*d")
 
 
@@ -33,7 +35,7 @@ class OutputSpec:
     """What ``-o`` asked for."""
 
     target: str  # a path, a printf pattern, or "-"
-    kind: str  # "still" | "gif" | "sequence" | "stdout" | "wav"
+    kind: str  # "still" | "gif" | "video" | "sequence" | "stdout" | "wav"
     ext: str  # ".png", ".exr", ".gif", ... ("" for raw stdout)
 
     @property
@@ -42,7 +44,7 @@ class OutputSpec:
 
     @property
     def multi_frame(self) -> bool:
-        return self.kind in ("gif", "sequence")
+        return self.kind in ("gif", "video", "sequence")
 
 
 def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
@@ -57,11 +59,13 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
         return OutputSpec(target, "sequence", ext)
     if ext in ANIMATION_EXTENSIONS:
         return OutputSpec(target, "gif", ext)
+    if ext in VIDEO_EXTENSIONS:
+        return OutputSpec(target, "video", ext)
     if ext in AUDIO_EXTENSIONS:
         return OutputSpec(target, "wav", ext)
     if ext in STILL_EXTENSIONS:
         return OutputSpec(target, "still", ext)
-    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS | AUDIO_EXTENSIONS)
+    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS | VIDEO_EXTENSIONS | AUDIO_EXTENSIONS)
     raise UsageError(f"unknown output extension {ext or '(none)'!r} in {target!r} "
                      f"(use one of {', '.join(known)}, a pattern like frames/%04d.png, or -)")
 
@@ -127,6 +131,28 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
             os.unlink(tmp)
 
 
+class AtomicFile:
+    """:func:`atomic_path` for a file written over a while (a video, a tiled still): write to
+    :attr:`tmp`, then :meth:`commit` renames it onto the destination or :meth:`discard`
+    removes it. Either may be called more than once; only the first counts."""
+
+    def __init__(self, dest: str | os.PathLike[str]):
+        self._files = contextlib.ExitStack()
+        self.tmp = self._files.enter_context(atomic_path(dest))
+
+    def commit(self) -> None:
+        self._files.close()
+
+    def discard(self) -> None:
+        # leaving atomic_path's block with an exception removes the file unrenamed
+        with contextlib.suppress(_Discarded):
+            self._files.__exit__(_Discarded, _Discarded(), None)
+
+
+class _Discarded(Exception):
+    """Thrown into atomic_path's block by :meth:`AtomicFile.discard`."""
+
+
 def _check_writable(dest: str | os.PathLike[str]) -> None:
     """Fail before rendering when ``dest`` clearly cannot be written: its folder, or the
     nearest existing one above the missing folders that writing will make, must be a
@@ -146,7 +172,7 @@ def _check_writable(dest: str | os.PathLike[str]) -> None:
 
 
 def check_target(spec: OutputSpec) -> None:
-    if spec.kind in ("still", "gif", "wav"):
+    if spec.kind in ("still", "gif", "video", "wav"):
         _check_writable(spec.target)
     elif spec.kind == "sequence":
         _check_writable(spec.target % 0)
@@ -154,20 +180,28 @@ def check_target(spec: OutputSpec) -> None:
 
 # --- stills ---------------------------------------------------------------------------------
 
-def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
-                fast: bool = False) -> None:
+def still_spec(width: int, height: int, channels: int, is_float: bool,
+               fmt_name: str | None = None, fast: bool = False) -> Any:
+    """The OpenImageIO spec a still is written with (EXR zip-compressed, JPEG at quality 95)."""
     import OpenImageIO as oiio
 
-    h, w, c = arr.shape
-    fmt = oiio.FLOAT if arr.dtype == np.float32 else oiio.UINT8
-    spec = oiio.ImageSpec(w, h, c, fmt)
-    if arr.dtype == np.float32:
+    spec = oiio.ImageSpec(width, height, channels, oiio.FLOAT if is_float else oiio.UINT8)
+    if is_float:
         spec.attribute("compression", "zip")
     if fmt_name == "jpeg":
         spec.attribute("Compression", "jpeg:95")
     if fast:
         spec.attribute("png:compressionLevel", 1)
     spec.attribute("Software", "shadertoy-cli")
+    return spec
+
+
+def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
+                fast: bool = False) -> None:
+    import OpenImageIO as oiio
+
+    h, w, c = arr.shape
+    spec = still_spec(w, h, c, arr.dtype == np.float32, fmt_name, fast)
     out = oiio.ImageOutput.create(path)
     if out is None:
         raise OutputError(f"cannot write: {oiio.geterror()}", path=path)
@@ -180,12 +214,9 @@ def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
         out.close()
 
 
-def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
-    """One frame to ``path``; the format follows the extension. EXR keeps float values.
-
-    ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
-    path = str(path)
-    ext = Path(path).suffix.lower()
+def still_data(arr: np.ndarray, ext: str) -> np.ndarray:
+    """A frame as a still of extension ``ext`` stores it: float for EXR (uint8 scaled to 0..1),
+    RGBA8 otherwise, and no alpha in a JPEG (the Image pass's alpha is 1 anyway)."""
     if ext == ".exr":
         data = arr.astype(np.float32) if arr.dtype != np.float32 else arr
         if arr.dtype == np.uint8:
@@ -194,8 +225,16 @@ def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = F
         data = to_rgba8(arr)
     else:
         data = arr
-    if ext in (".jpg", ".jpeg"):
-        data = data[..., :3]  # JPEG has no alpha; the Image pass's alpha is 1 anyway
+    return data[..., :3] if ext in (".jpg", ".jpeg") else data
+
+
+def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
+    """One frame to ``path``; the format follows the extension. EXR keeps float values.
+
+    ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
+    path = str(path)
+    ext = Path(path).suffix.lower()
+    data = still_data(arr, ext)
     with atomic_path(path) as tmp:
         _oiio_write(tmp, data, "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
 

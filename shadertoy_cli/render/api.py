@@ -95,6 +95,7 @@ def iter_frames(
     emit: Sequence[bool] | None = None,
     stand_in: str | None = None,
     cube_size: int = CUBE_SIZE,
+    tile: tuple[int, int, int, int] | None = None,
 ) -> Iterator[np.ndarray]:
     """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top,
     one per frame asked for, in the order asked.
@@ -106,6 +107,8 @@ def iter_frames(
     (advancing buffers) but not sent back. Making the context and compiling must finish within
     ``compile_timeout`` seconds and each frame within ``timeout``, else the worker is killed
     and :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
+    ``tile`` (x, y, full width, full height) draws the ``size`` region at (x, y) of a larger
+    image, with that image's fragCoord and iResolution (see :class:`FramesRequest`).
     """
     w, h = _check_size(size)
     asked = list(frames)
@@ -120,7 +123,7 @@ def iter_frames(
     counts, trailing = frames_per_reply(flags)
     worker = workers.shared()
     worker.send(FramesRequest(shader, (w, h), tuple(drawn), tuple(flags), float_output,
-                              zero_init, draw_only, stand_in, cube_size))
+                              zero_init, draw_only, stand_in, cube_size, tile))
     try:
         compiled = _expect(worker.receive(_deadline(compile_timeout),
                                           late=_compile_late(compile_timeout),

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import datetime as dt
 from dataclasses import dataclass, replace
-from typing import BinaryIO, Callable
+from typing import TYPE_CHECKING, Any, BinaryIO, Callable
 
 from shadertoy_cli import __version__
 from shadertoy_cli.media import output
@@ -16,13 +16,19 @@ from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  single_frame, timeline)
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
-                                      render_sound_blocks)
+from shadertoy_cli.render import motion_blur, supersample, tiles
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
+                                      iter_frames, render_sound_blocks)
 from shadertoy_cli.render.plan import plan_frames
 from shadertoy_cli.shader import Shader, load_shader
 
+if TYPE_CHECKING:
+    from shadertoy_cli.media.soundtrack import Soundtrack
+    from shadertoy_cli.media.video import VideoPlan
+
 DEFAULT_SIZE = (640, 360)
 DEFAULT_GIF_FPS = 30.0
+DEFAULT_VIDEO_FPS = 30.0
 DEFAULT_DURATION = 3.0
 MAX_GIF_FPS = 50.0
 
@@ -49,6 +55,19 @@ class RenderJob:
     #: for the site's JSON: the folder of its media files, and which shader of a list
     media: str | None = None
     shader_id: str | None = None
+    # video (media/video.py): codec, quality and soundtrack
+    codec: str | None = None
+    crf: float | None = None
+    bitrate: int | None = None  # bits per second
+    pix_fmt: str | None = None
+    audio: str | None = None  # an audio file muxed as the soundtrack
+    no_audio: bool = False
+    # print quality (render/supersample.py, tiles.py, motion_blur.py)
+    ssaa: int = 1
+    ssaa_filter: str = supersample.DEFAULT_FILTER
+    tile: tuple[int, int] | None = None
+    motion_blur: int = 1
+    shutter: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -61,6 +80,7 @@ class ResolvedJob:
     emit: list[bool]
     fps: float
     duration: float = 0.0  # audio only
+    video: VideoPlan | None = None
 
 
 def resolve(job: RenderJob) -> ResolvedJob:
@@ -70,10 +90,13 @@ def resolve(job: RenderJob) -> ResolvedJob:
     chapter = shader.chapter  # however the folder was named: number, slug or path
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
+    _check_video_options(job, spec)
     if spec.kind == "wav":
         if job.frames is not None or job.time is not None or job.frame is not None:
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
                              "--time/--frame/--frames")
+        if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
+            raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
         return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
                            job.duration or sound.DEFAULT_DURATION)
     multi = spec.multi_frame or animated_stdout
@@ -84,7 +107,9 @@ def resolve(job: RenderJob) -> ResolvedJob:
             raise UsageError("--time/--frame choose a still; for an animation use --start and "
                              "--duration or --frames")
         gif = chapter.gif if chapter else {}
-        fps = job.fps or float(gif.get("fps", DEFAULT_GIF_FPS))
+        # a chapter's GIF rate is chosen for GIF sizes; a video plays at DEFAULT_VIDEO_FPS
+        fps = job.fps or (DEFAULT_VIDEO_FPS if spec.kind == "video"
+                          else float(gif.get("fps", DEFAULT_GIF_FPS)))
         if spec.kind == "gif" and fps > MAX_GIF_FPS:
             raise UsageError(f"--fps {fps:g} is too fast for a GIF: its delays are whole "
                              "centiseconds and browsers play delays under 20 ms at 100 ms; use "
@@ -99,15 +124,55 @@ def resolve(job: RenderJob) -> ResolvedJob:
     else:
         if job.duration is not None or job.frames is not None or job.start is not None:
             raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
-                             "for .gif, frame sequences and raw streams")
+                             "for .gif, video, frame sequences and raw streams")
         fps = job.fps or DEFAULT_FPS
         t = job.time
         if t is None and job.frame is None:
             t = (chapter.still_time if chapter else None) or 0.0
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
+    _check_quality(job, spec, shader, size)
+    video = None
+    if spec.kind == "video":
+        from shadertoy_cli.media.video import plan_video
+
+        video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
+                           bitrate=job.bitrate, pix_fmt=job.pix_fmt)
     # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
     frames, emit = plan_frames(shader, frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps)
+    if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
+        frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
+        emit = [True] * len(frames)
+    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video)
+
+
+def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
+    given = [name for name, value in (("--codec", job.codec), ("--crf", job.crf),
+                                      ("--bitrate", job.bitrate), ("--pix-fmt", job.pix_fmt),
+                                      ("--audio", job.audio), ("--no-audio", job.no_audio or None))
+             if value is not None]
+    if given and spec.kind != "video":
+        raise UsageError(f"{', '.join(given)}: for video outputs only "
+                         f"({', '.join(sorted(output.VIDEO_EXTENSIONS))})")
+    if job.audio is not None and job.no_audio:
+        raise UsageError("give --audio FILE or --no-audio, not both")
+
+
+def _check_quality(job: RenderJob, spec: output.OutputSpec, shader: Shader,
+                   size: tuple[int, int]) -> None:
+    """--ssaa, --tile and --motion-blur: whether they fit this output and shader."""
+    supersample.check(job.ssaa, job.ssaa_filter)
+    motion_blur.check(shader, job.motion_blur, job.shutter)
+    big = (size[0] * job.ssaa, size[1] * job.ssaa)
+    if job.tile is not None:
+        if spec.kind != "still":
+            raise UsageError("--tile renders one still in tiles, written as it goes: give -o "
+                             f"a {', '.join(sorted(output.STILL_EXTENSIONS))} file")
+        tiles.check_tiling(shader, size, job.tile, job.ssaa, job.ssaa_filter)
+    elif max(big) > MAX_SIZE:
+        drawn = f"{big[0]}x{big[1]}" + (f" ({size[0]}x{size[1]} at --ssaa {job.ssaa})"
+                                         if job.ssaa > 1 else "")
+        raise UsageError(f"{drawn} is more than GL draws at once ({MAX_SIZE} each side); add "
+                         "--tile 4096x4096 to draw a still in tiles")
 
 
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
@@ -132,15 +197,25 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                                             compile_timeout=job.compile_timeout),
                         samples)
         return [spec.target]
-    frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
-                              zero_init=job.zero_init, timeout=job.timeout,
-                              compile_timeout=job.compile_timeout, emit=r.emit,
-                              stand_in=job.stand_in)
-    total = sum(r.emit)
+    render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
+                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+    if job.tile is not None:
+        from shadertoy_cli.media.scanlines import BandWriter
+
+        with BandWriter(spec.target, *r.size) as band_writer:
+            tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
+                               tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
+                               float_output=spec.wants_float, progress=progress, **render_kw)
+        return [spec.target]
+    big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
+    frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
+                              emit=r.emit, **render_kw)
+    frames_iter = motion_blur.average(frames_iter, job.motion_blur)
+    frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
+    total = sum(r.emit) // job.motion_blur
     written: list[str] = []
-    if spec.kind in ("gif", "sequence"):
-        writer = (output.GifWriter(spec.target, r.fps) if spec.kind == "gif"
-                  else output.SequenceWriter(spec.target))
+    if spec.kind in ("gif", "sequence", "video"):
+        writer = _frame_writer(job, r)
         with writer:  # each frame is encoded while the next is drawn
             for i, arr in enumerate(frames_iter, 1):
                 writer.add(arr)
@@ -164,6 +239,38 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
         output.write_still(spec.target, arr)
         written.append(spec.target)
     return written
+
+
+def _frame_writer(job: RenderJob, r: ResolvedJob) -> output.FrameWriter:
+    if r.spec.kind == "gif":
+        return output.GifWriter(r.spec.target, r.fps)
+    if r.spec.kind == "sequence":
+        return output.SequenceWriter(r.spec.target)
+    from shadertoy_cli.media.video import VideoWriter
+
+    assert r.video is not None
+    return VideoWriter(r.spec.target, r.video, _soundtrack(job, r))
+
+
+def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
+    """The video's audio: --audio FILE, else the Sound pass, as long as the video and from the
+    sample that plays at its first frame (drawn before the frames: one GL worker)."""
+    from shadertoy_cli.media import soundtrack
+
+    assert r.video is not None
+    count = sum(r.emit) // job.motion_blur
+    start = job.start or 0.0
+    if job.no_audio:
+        return None
+    if job.audio is not None:
+        return soundtrack.file_track(job.audio, start, float(count / r.video.rate))
+    if "Sound" not in r.shader.passes:
+        return None
+    rate = sound.SAMPLE_RATE
+    first = round(start * rate)
+    return soundtrack.sound_pass_track(
+        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout), first,
+        r.video.samples_at(count, rate), rate)
 
 
 def environment_info() -> dict[str, str]:

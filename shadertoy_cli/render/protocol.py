@@ -41,6 +41,9 @@ class FramesRequest:
     draw_only: bool = False
     stand_in: str | None = None
     cube_size: int = CUBE_SIZE
+    #: a tile: (x, y, full width, full height), with ``size`` the tile's size and y down from the
+    #: top; fragCoord and iResolution are those of the full image (render/tiles.py plans these)
+    tile: tuple[int, int, int, int] | None = None
 
 
 @dataclass(frozen=True)
