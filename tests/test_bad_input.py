@@ -378,7 +378,7 @@ def test_bad_input(case: Bad, tmp_path: Path, monkeypatch):
         assert r.exception is None or isinstance(r.exception, SystemExit), (
             f"an exception escaped: {r.exception!r}")
         code, stderr, everything = r.exit_code, r.stderr, r.output
-    assert "Traceback" not in everything
+    assert "Traceback" not in everything, everything
     want = case.first.format(**fmt)
     got = _message(stderr)
     if want.endswith("..."):

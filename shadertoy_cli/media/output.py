@@ -30,6 +30,8 @@ AUDIO_EXTENSIONS = {".wav"}
 _FIELD_RE = re.compile(r"%0?\d*d")
 #: the most frames a sequence holds (the longest file name is checked with the last one)
 MAX_SEQUENCE_FRAMES = 100_000
+#: containers written by media/video.py (its CONTAINERS says what each holds)
+VIDEO_EXTENSIONS = {".mp4", ".webm", ".mov", ".mkv"}
 
 
 @dataclass(frozen=True)
@@ -37,7 +39,7 @@ class OutputSpec:
     """What ``-o`` asked for."""
 
     target: str  # a path, a printf pattern, or "-"
-    kind: str  # "still" | "gif" | "sequence" | "stdout" | "wav"
+    kind: str  # "still" | "gif" | "video" | "sequence" | "stdout" | "wav"
     ext: str  # ".png", ".exr", ".gif", ... ("" for raw stdout)
 
     @property
@@ -46,7 +48,7 @@ class OutputSpec:
 
     @property
     def multi_frame(self) -> bool:
-        return self.kind in ("gif", "sequence")
+        return self.kind in ("gif", "video", "sequence")
 
 
 def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
@@ -61,11 +63,13 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
         return OutputSpec(target, "sequence", ext)
     if ext in ANIMATION_EXTENSIONS:
         return OutputSpec(target, "gif", ext)
+    if ext in VIDEO_EXTENSIONS:
+        return OutputSpec(target, "video", ext)
     if ext in AUDIO_EXTENSIONS:
         return OutputSpec(target, "wav", ext)
     if ext in STILL_EXTENSIONS:
         return OutputSpec(target, "still", ext)
-    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS | AUDIO_EXTENSIONS)
+    known = sorted(STILL_EXTENSIONS | ANIMATION_EXTENSIONS | VIDEO_EXTENSIONS | AUDIO_EXTENSIONS)
     raise UsageError(f"unknown output extension {ext or '(none)'!r} in {target!r} "
                      f"(use one of {', '.join(known)}, a pattern like frames/%04d.png, or -)")
 
@@ -163,6 +167,28 @@ def atomic_path(dest: str | os.PathLike[str]) -> Iterator[str]:
     f.commit()
 
 
+class AtomicFile:
+    """:func:`atomic_path` for a file written over a while (a video, a tiled still): write to
+    :attr:`tmp`, then :meth:`commit` renames it onto the destination or :meth:`discard`
+    removes it. Either may be called more than once; only the first counts."""
+
+    def __init__(self, dest: str | os.PathLike[str]):
+        self._files = contextlib.ExitStack()
+        self.tmp = self._files.enter_context(atomic_path(dest))
+
+    def commit(self) -> None:
+        self._files.close()
+
+    def discard(self) -> None:
+        # leaving atomic_path's block with an exception removes the file unrenamed
+        with contextlib.suppress(_Discarded):
+            self._files.__exit__(_Discarded, _Discarded(), None)
+
+
+class _Discarded(Exception):
+    """Thrown into atomic_path's block by :meth:`AtomicFile.discard`."""
+
+
 def _check_writable(dest: str | os.PathLike[str]) -> None:
     """Fail before rendering when ``dest`` clearly cannot be written: its folder, or the
     nearest existing one above the missing folders that writing will make, must be a
@@ -184,7 +210,7 @@ def _check_writable(dest: str | os.PathLike[str]) -> None:
 def check_target(spec: OutputSpec) -> None:
     """Fail before rendering when the output cannot be written (a missing or read-only folder,
     a name too long, a directory or device in the way)."""
-    if spec.kind in ("still", "gif", "wav"):
+    if spec.kind in ("still", "gif", "video", "wav"):
         _check_writable(spec.target)
     elif spec.kind == "sequence":
         _check_writable(sequence_path(spec.target, 0))
@@ -193,20 +219,28 @@ def check_target(spec: OutputSpec) -> None:
 
 # --- stills ---------------------------------------------------------------------------------
 
-def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
-                fast: bool = False) -> None:
+def still_spec(width: int, height: int, channels: int, is_float: bool,
+               fmt_name: str | None = None, fast: bool = False) -> Any:
+    """The OpenImageIO spec a still is written with (EXR zip-compressed, JPEG at quality 95)."""
     import OpenImageIO as oiio
 
-    h, w, c = arr.shape
-    fmt = oiio.FLOAT if arr.dtype == np.float32 else oiio.UINT8
-    spec = oiio.ImageSpec(w, h, c, fmt)
-    if arr.dtype == np.float32:
+    spec = oiio.ImageSpec(width, height, channels, oiio.FLOAT if is_float else oiio.UINT8)
+    if is_float:
         spec.attribute("compression", "zip")
     if fmt_name == "jpeg":
         spec.attribute("Compression", "jpeg:95")
     if fast:
         spec.attribute("png:compressionLevel", 1)
     spec.attribute("Software", "shadertoy-cli")
+    return spec
+
+
+def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
+                fast: bool = False) -> None:
+    import OpenImageIO as oiio
+
+    h, w, c = arr.shape
+    spec = still_spec(w, h, c, arr.dtype == np.float32, fmt_name, fast)
     out = oiio.ImageOutput.create(path)
     if out is None:
         raise OutputError(f"cannot write: {oiio.geterror()}", path=path)
@@ -219,20 +253,9 @@ def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
         out.close()
 
 
-def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
-    """One frame to ``path``, atomically; the format follows the extension. EXR keeps float
-    values.
-
-    ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
-    with atomic_path(path) as tmp:
-        _encode_still(tmp, arr, fast=fast, ext=Path(str(path)).suffix.lower())
-
-
-def _encode_still(path: str, arr: np.ndarray, *, fast: bool = False,
-                  ext: str | None = None) -> None:
-    """Encode one frame into the file ``path`` (in the format of ``ext``, else of its own
-    extension)."""
-    ext = ext or Path(path).suffix.lower()
+def still_data(arr: np.ndarray, ext: str) -> np.ndarray:
+    """A frame as a still of extension ``ext`` stores it: float for EXR (uint8 scaled to 0..1),
+    RGBA8 otherwise, and no alpha in a JPEG (the Image pass's alpha is 1 anyway)."""
     if ext == ".exr":
         data = arr.astype(np.float32) if arr.dtype != np.float32 else arr
         if arr.dtype == np.uint8:
@@ -241,9 +264,26 @@ def _encode_still(path: str, arr: np.ndarray, *, fast: bool = False,
         data = to_rgba8(arr)
     else:
         data = arr
-    if ext in (".jpg", ".jpeg"):
-        data = data[..., :3]  # JPEG has no alpha; the Image pass's alpha is 1 anyway
-    _oiio_write(path, data, "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
+    return data[..., :3] if ext in (".jpg", ".jpeg") else data
+
+
+def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
+    """One frame to ``path``; the format follows the extension. EXR keeps float values.
+
+    ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
+    path = str(path)
+    ext = Path(path).suffix.lower()
+    data = still_data(arr, ext)
+    with atomic_path(path) as tmp:
+        _oiio_write(tmp, data, "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
+
+
+def _encode_still(path: str, arr: np.ndarray, *, fast: bool = False,
+                  ext: str | None = None) -> None:
+    """Encode one frame into the file ``path`` (in the format of ``ext``, else of its own
+    extension), not atomically: for a temporary file the caller renames."""
+    ext = ext or Path(path).suffix.lower()
+    _oiio_write(path, still_data(arr, ext), "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
 
 
 def to_rgba8(arr: np.ndarray) -> np.ndarray:

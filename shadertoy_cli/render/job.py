@@ -9,31 +9,33 @@ from __future__ import annotations
 import datetime as dt
 import os
 import re
-import shutil
-import subprocess
 from dataclasses import dataclass, replace
-from typing import BinaryIO, Callable, Iterator
+from typing import TYPE_CHECKING, Any, BinaryIO, Callable, Iterable
 
 import numpy as np
 
 from shadertoy_cli import __version__
-
 from shadertoy_cli.media import files, output, reading
-
 from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
                                  frame_count, mouse_uniform, single_frame, timeline)
+from shadertoy_cli.render import motion_blur, supersample, tiles
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
+                                      iter_frames, render_sound_blocks)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
-                                      render_sound_blocks)
 from shadertoy_cli.render.plan import needs_history, plan_frames
 from shadertoy_cli.shader import Shader, input_files, load_shader
 
+if TYPE_CHECKING:
+    from shadertoy_cli.media.soundtrack import Soundtrack
+    from shadertoy_cli.media.video import VideoPlan
+
 DEFAULT_SIZE = (640, 360)
 DEFAULT_GIF_FPS = 30.0
+DEFAULT_VIDEO_FPS = 30.0
 DEFAULT_DURATION = 3.0
 
 
@@ -59,6 +61,19 @@ class RenderJob:
     #: for the site's JSON: the folder of its media files, and which shader of a list
     media: str | None = None
     shader_id: str | None = None
+    # video (media/video.py): codec, quality and soundtrack
+    codec: str | None = None
+    crf: float | None = None
+    bitrate: int | None = None  # bits per second
+    pix_fmt: str | None = None
+    audio: str | None = None  # an audio file muxed as the soundtrack
+    no_audio: bool = False
+    # print quality (render/supersample.py, tiles.py, motion_blur.py)
+    ssaa: int = 1
+    ssaa_filter: str = supersample.DEFAULT_FILTER
+    tile: tuple[int, int] | None = None
+    motion_blur: int = 1
+    shutter: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -71,6 +86,7 @@ class ResolvedJob:
     emit: list[bool]
     fps: float
     duration: float = 0.0  # audio only
+    video: VideoPlan | None = None
 
 
 def _check_options(job: RenderJob) -> None:
@@ -119,10 +135,13 @@ def resolve(job: RenderJob) -> ResolvedJob:
     chapter = shader.chapter  # however the folder was named: number, slug or path
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
+    _check_video_options(job, spec)
     if spec.kind == "wav":
         if job.frames is not None or job.time is not None or job.frame is not None:
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
                              "--time/--frame/--frames")
+        if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
+            raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
         if "Sound" not in shader.passes:
             raise InputError("has no Sound pass (sound.glsl), so there is no sound to write",
                              path=shader.path)
@@ -143,7 +162,9 @@ def resolve(job: RenderJob) -> ResolvedJob:
             raise UsageError("--time/--frame choose a still; for an animation use --start and "
                              "--duration or --frames")
         gif = chapter.gif if chapter else {}
-        fps = job.fps or float(gif.get("fps", DEFAULT_GIF_FPS))
+        # a chapter's GIF rate is chosen for GIF sizes; a video plays at DEFAULT_VIDEO_FPS
+        fps = job.fps or (DEFAULT_VIDEO_FPS if spec.kind == "video"
+                          else float(gif.get("fps", DEFAULT_GIF_FPS)))
         if spec.kind == "gif" and fps > MAX_GIF_FPS:
             raise UsageError(f"--fps {fps:g} is too fast for a GIF: its delays are whole "
                              "centiseconds and browsers play delays under 20 ms at 100 ms; use "
@@ -168,7 +189,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
     else:
         if job.duration is not None or job.frames is not None or job.start is not None:
             raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
-                             "for .gif, frame sequences and raw streams")
+                             "for .gif, video, frame sequences and raw streams")
         fps = job.fps or DEFAULT_FPS
         t = job.time
         if t is None and job.frame is None:
@@ -184,9 +205,49 @@ def resolve(job: RenderJob) -> ResolvedJob:
         raise UsageError(f"--date {date.isoformat()} plus iTime {last:g} s is past the year "
                          "9999 (iDate advances with iTime)") from None
     check_history(shader, frames, needs_history(shader))
+    _check_quality(job, spec, shader, size)
+    video = None
+    if spec.kind == "video":
+        from shadertoy_cli.media.video import plan_video
+
+        video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
+                           bitrate=job.bitrate, pix_fmt=job.pix_fmt)
     # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
     frames, emit = plan_frames(shader, frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps)
+    if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
+        frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
+        emit = [True] * len(frames)
+    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video)
+
+
+def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
+    given = [name for name, value in (("--codec", job.codec), ("--crf", job.crf),
+                                      ("--bitrate", job.bitrate), ("--pix-fmt", job.pix_fmt),
+                                      ("--audio", job.audio), ("--no-audio", job.no_audio or None))
+             if value is not None]
+    if given and spec.kind != "video":
+        raise UsageError(f"{', '.join(given)}: for video outputs only "
+                         f"({', '.join(sorted(output.VIDEO_EXTENSIONS))})")
+    if job.audio is not None and job.no_audio:
+        raise UsageError("give --audio FILE or --no-audio, not both")
+
+
+def _check_quality(job: RenderJob, spec: output.OutputSpec, shader: Shader,
+                   size: tuple[int, int]) -> None:
+    """--ssaa, --tile and --motion-blur: whether they fit this output and shader."""
+    supersample.check(job.ssaa, job.ssaa_filter)
+    motion_blur.check(shader, job.motion_blur, job.shutter)
+    big = (size[0] * job.ssaa, size[1] * job.ssaa)
+    if job.tile is not None:
+        if spec.kind != "still":
+            raise UsageError("--tile renders one still in tiles, written as it goes: give -o "
+                             f"a {', '.join(sorted(output.STILL_EXTENSIONS))} file")
+        tiles.check_tiling(shader, size, job.tile, job.ssaa, job.ssaa_filter)
+    elif max(big) > MAX_SIZE:
+        drawn = f"{big[0]}x{big[1]}" + (f" ({size[0]}x{size[1]} at --ssaa {job.ssaa})"
+                                         if job.ssaa > 1 else "")
+        raise UsageError(f"{drawn} is more than GL draws at once ({MAX_SIZE} each side); add "
+                         "--tile 4096x4096 to draw a still in tiles")
 
 
 def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
@@ -235,12 +296,18 @@ def _silence_stdout(stdout: BinaryIO) -> None:
         pass
 
 
+def _isatty(stream: BinaryIO) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
                stdout: BinaryIO | None = None) -> list[str]:
     """Render ``job``; returns the paths written (empty for stdout).
 
     ``progress(done, total)`` is called once with 0 before the first frame, then after each.
-
     The site's JSON is imported into a temporary folder for the time of the render."""
     if isinstance(job.shader, str) and job.shader.lower().endswith(".json"):
         from shadertoy_cli.site.json_shader import open_site_json  # only for JSON: 20 ms
@@ -259,39 +326,76 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                              "to a file (> out.png) or pipe it (| ffmpeg ...)")
     output.check_target(spec)
     _check_not_an_input(job, r)
-    if job.stand_in is not None:
-        reading.stat_regular(job.stand_in, "the --stand-in image")
+    for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
+        if given is not None:
+            reading.stat_regular(given, what)
     if spec.kind == "stdout":
-        _render_to_stdout(job, r, stdout, progress)  # type: ignore[arg-type]
-        return []
+        assert stdout is not None
+        return _render(job, r, progress, stdout)
     made = output.make_folders(spec.target)  # the lock sits beside the output
     try:
         with files.output_lock(spec.target):
-            return _render_to_files(job, r, progress)
+            return _render(job, r, progress, stdout)
     finally:
         output.remove_empty(made)  # a render that wrote nothing leaves no folder behind
 
 
-def _isatty(stream: BinaryIO) -> bool:
-    try:
-        return stream.isatty()
-    except (AttributeError, ValueError):
-        return False
+def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None] | None,
+            stdout: BinaryIO | None) -> list[str]:
+    spec = r.spec
+    if spec.kind == "wav":
+        nblocks, samples = sound.blocks_for(r.duration)
+        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
+                                            compile_timeout=job.compile_timeout),
+                        samples)
+        return [spec.target]
+    render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
+                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+    if job.tile is not None:
+        from shadertoy_cli.media.scanlines import BandWriter
 
-
-def _frames(job: RenderJob, r: ResolvedJob) -> Iterator[np.ndarray]:
-    return iter_frames(r.shader, r.size, r.frames, float_output=r.spec.wants_float,
-                       zero_init=job.zero_init, timeout=job.timeout,
-                       compile_timeout=job.compile_timeout, emit=r.emit, stand_in=job.stand_in)
-
-
-def _render_to_stdout(job: RenderJob, r: ResolvedJob, stdout: BinaryIO,
-                      progress: Callable[[int, int], None] | None) -> None:
-    total = sum(r.emit)
+        with BandWriter(spec.target, *r.size) as band_writer:
+            tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
+                               tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
+                               float_output=spec.wants_float, progress=progress, **render_kw)
+        return [spec.target]
+    big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
+    frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
+                              emit=r.emit, **render_kw)
+    frames_iter = motion_blur.average(frames_iter, job.motion_blur)
+    frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
+    total = sum(r.emit) // job.motion_blur
     if progress:
         progress(0, total)
-    for i, arr in enumerate(_frames(job, r), 1):
-        if r.spec.ext == ".png":
+    written: list[str] = []
+    if spec.kind in ("gif", "sequence", "video"):
+        writer = _frame_writer(job, r)
+        with writer:  # each frame is encoded while the next is drawn
+            for i, arr in enumerate(frames_iter, 1):
+                writer.add(arr)
+                if progress:
+                    progress(i, total)
+        written.extend(writer.written)
+    elif spec.kind == "stdout":
+        assert stdout is not None
+        _to_stdout(stdout, spec, frames_iter, progress, total)
+    else:
+        arr = next(iter(frames_iter))
+        for _ in frames_iter:
+            pass
+        if progress:
+            progress(total, total)
+        output.write_still(spec.target, arr)
+        written.append(spec.target)
+    return written
+
+
+def _to_stdout(stdout: BinaryIO, spec: output.OutputSpec, frames: Iterable[np.ndarray],
+               progress: Callable[[int, int], None] | None, total: int) -> None:
+    """Frames to standard output: PNG files, or raw RGBA8; a full disk or a closed pipe is one
+    line."""
+    for i, arr in enumerate(frames, 1):
+        if spec.ext == ".png":
             _stdout_write(stdout, output.png_bytes(arr))
         else:
             data = arr if arr.dtype == np.uint8 else output.to_rgba8(arr)
@@ -305,38 +409,36 @@ def _render_to_stdout(job: RenderJob, r: ResolvedJob, stdout: BinaryIO,
         raise OutputError(f"cannot write to standard output: {e.strerror or e}") from None
 
 
-def _render_to_files(job: RenderJob, r: ResolvedJob,
-                     progress: Callable[[int, int], None] | None) -> list[str]:
-    spec = r.spec
-    if spec.kind == "wav":
-        nblocks, samples = sound.blocks_for(r.duration)
-        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
-                                            compile_timeout=job.compile_timeout),
-                        samples)
-        return [spec.target]
-    total = sum(r.emit)
-    if progress:
-        progress(0, total)
-    written: list[str] = []
-    if spec.kind in ("gif", "sequence"):
-        writer = (output.GifWriter(spec.target, r.fps) if spec.kind == "gif"
-                  else output.SequenceWriter(spec.target))
-        with writer:  # each frame is encoded while the next is drawn
-            for i, arr in enumerate(_frames(job, r), 1):
-                writer.add(arr)
-                if progress:
-                    progress(i, total)
-        written.extend(writer.written)
-    else:
-        frames_iter = _frames(job, r)
-        arr = next(iter(frames_iter))
-        for _ in frames_iter:
-            pass
-        if progress:
-            progress(total, total)
-        output.write_still(spec.target, arr)
-        written.append(spec.target)
-    return written
+def _frame_writer(job: RenderJob, r: ResolvedJob) -> output.FrameWriter:
+    if r.spec.kind == "gif":
+        return output.GifWriter(r.spec.target, r.fps)
+    if r.spec.kind == "sequence":
+        return output.SequenceWriter(r.spec.target)
+    from shadertoy_cli.media.video import VideoWriter
+
+    assert r.video is not None
+    return VideoWriter(r.spec.target, r.video, _soundtrack(job, r))
+
+
+def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
+    """The video's audio: --audio FILE, else the Sound pass, as long as the video and from the
+    sample that plays at its first frame (drawn before the frames: one GL worker)."""
+    from shadertoy_cli.media import soundtrack
+
+    assert r.video is not None
+    count = sum(r.emit) // job.motion_blur
+    start = job.start or 0.0
+    if job.no_audio:
+        return None
+    if job.audio is not None:
+        return soundtrack.file_track(job.audio, start, float(count / r.video.rate))
+    if "Sound" not in r.shader.passes:
+        return None
+    rate = sound.SAMPLE_RATE
+    first = round(start * rate)
+    return soundtrack.sound_pass_track(
+        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout), first,
+        r.video.samples_at(count, rate), rate)
 
 
 def environment_info() -> dict[str, str]:

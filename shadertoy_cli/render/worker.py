@@ -18,6 +18,7 @@ from __future__ import annotations
 import atexit
 import collections
 import ctypes
+import gc
 import faulthandler
 import multiprocessing as mp
 import os
@@ -169,8 +170,10 @@ def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None
     from shadertoy_cli.render.gl import Renderer
 
     t0 = time.perf_counter()
-    with Renderer(job.shader, job.size, float_output=job.float_output, zero_init=job.zero_init,
-                  ctx=ctx, stand_in=job.stand_in, cube_size=job.cube_size) as r:
+    full = job.size if job.tile is None else (job.tile[2], job.tile[3])
+    region = None if job.tile is None else (job.tile[0], job.tile[1]) + job.size
+    with Renderer(job.shader, full, float_output=job.float_output, zero_init=job.zero_init,
+                  ctx=ctx, stand_in=job.stand_in, cube_size=job.cube_size, region=region) as r:
         r.finish()
         out.send(Compiled(context_s, time.perf_counter() - t0))
         out.flush()  # in the parent's hands before drawing starts: its deadline is its own
@@ -216,7 +219,14 @@ class Worker:
         self.conn, child = mpctx.Pipe()
         self.proc = mpctx.Process(target=serve, args=(child, os.getpid()), daemon=True,
                                   name="shadertoy-gl")
-        self.proc.start()
+        # A forked child must never collect the parent's garbage: freeing an FFmpeg codec
+        # context there (PyAV, after a video was written or read) waits forever for threads
+        # that only the parent has. Frozen objects are out of reach of the child's collector.
+        gc.freeze()
+        try:
+            self.proc.start()
+        finally:
+            gc.unfreeze()
         child.close()
         #: a job is in flight: replies are still to come
         self.busy = False
