@@ -85,3 +85,20 @@ def timeline(
 def frame_count(duration: float, fps: float) -> int:
     """Frames in ``duration`` seconds at ``fps`` (at least one)."""
     return max(1, int(round(duration * fps)))
+
+
+def frame_span(first: int, stop: int, *, fps: float = DEFAULT_FPS, **kw) -> list[FrameInputs]:
+    """The global frames ``first <= n < stop``: iFrame = n and iTime = n/fps, as frame n of a
+    render from frame 0 has them (``--frames A:B``)."""
+    if first < 0 or stop <= first:
+        raise ValueError(f"frames {first}:{stop} is not a range A:B with 0 <= A < B")
+    return [FrameInputs(time=n / fps, frame=n, fps=fps, **kw) for n in range(first, stop)]
+
+
+def shard_bounds(count: int, index: int, shards: int) -> tuple[int, int]:
+    """Part ``index`` (1-based) of ``shards`` equal parts of ``count`` items, as positions
+    ``lo:hi``: parts differ in length by at most one, and parts 1..shards together are exactly
+    0:count, in order, each position once."""
+    if not 1 <= index <= shards:
+        raise ValueError(f"shard {index}/{shards}: K counts from 1 to N")
+    return (index - 1) * count // shards, index * count // shards

@@ -71,6 +71,47 @@ class DateType(click.ParamType):
             self.fail(f"{value!r} is not a date like 2025-01-01T12:00:00", param, ctx)
 
 
+class FramesType(click.ParamType):
+    """``N`` (a count of frames) or ``A:B`` (the global frames A <= n < B)."""
+
+    name = "N|A:B"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> int | tuple[int, int]:
+        if isinstance(value, (int, tuple)):
+            return value
+        text = str(value).strip()
+        try:
+            if ":" in text:
+                a, b = (int(x) for x in text.split(":"))
+                if 0 <= a < b:
+                    return a, b
+                self.fail(f"{value!r} is not a range A:B with 0 <= A < B", param, ctx)
+            n = int(text)
+        except ValueError:
+            self.fail(f"{value!r} is not a count N or a range A:B of frames", param, ctx)
+        if n <= 0:
+            self.fail(f"--frames must be > 0, got {n}", param, ctx)
+        return n
+
+
+class ShardType(click.ParamType):
+    """``K/N``: the K-th (from 1) of N equal parts."""
+
+    name = "K/N"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[int, int]:
+        if isinstance(value, tuple):
+            return value
+        try:
+            k, n = (int(x) for x in str(value).split("/"))
+        except ValueError:
+            self.fail(f"{value!r} is not a shard like 2/8", param, ctx)
+        if not 1 <= k <= n:
+            self.fail(f"{value!r}: K counts from 1 to N (1/{max(n, 1)} .. {max(n, 1)}/"
+                      f"{max(n, 1)})", param, ctx)
+        return k, n
+
+
 def positive(name: str, allow_zero: bool = False) -> Callable[[Any, Any, Any], Any]:
     def check(ctx: Any, param: Any, value: Any) -> Any:
         if value is None:

@@ -7,7 +7,8 @@ from typing import Any
 
 import click
 
-from shadertoy_cli.cli.base import CONTEXT_SETTINGS, DateType, MouseType, SizeType, positive
+from shadertoy_cli.cli.base import (CONTEXT_SETTINGS, DateType, FramesType, MouseType, ShardType,
+                                    SizeType, positive)
 from shadertoy_cli.frame import DEFAULT_DATE
 
 
@@ -32,8 +33,14 @@ from shadertoy_cli.frame import DEFAULT_DATE
 @click.option("--duration", type=float, callback=positive("--duration"),
               help="Seconds of animation (default: the chapter's GIF duration, else 3), or of "
                    "sound for .wav (default 60, as the site's export).")
-@click.option("--frames", "nframes", type=int, callback=positive("--frames"),
-              help="Number of frames of animation (instead of --duration).")
+@click.option("--frames", "nframes", type=FramesType(),
+              help="Number of frames of animation (instead of --duration), or A:B for the "
+                   "global frames A <= n < B: iFrame n, iTime n/fps, and n in a sequence's "
+                   "file names.")
+@click.option("--shard", type=ShardType(),
+              help="Render only the K-th (from 1) of N equal parts of the frames, e.g. 3/8 for "
+                   "one job of a CI matrix or a SLURM array; the N shards together are the "
+                   "whole render.")
 @click.option("--mouse", type=MouseType(), help="iMouse: X,Y (button held there) or the raw "
               "four values X,Y,CX,CY with the site's signs.")
 @click.option("--date", type=DateType(), help=f"iDate at iTime 0 (default "
@@ -51,7 +58,7 @@ from shadertoy_cli.frame import DEFAULT_DATE
               help="Leave uninitialised variables alone (WebGL zeroes them; for comparison).")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
-           nframes: int | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
+           nframes: int | tuple[int, int] | None, shard: tuple[int, int] | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
            stand_in: str | None,
            no_zero_init: bool) -> None:
     """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
@@ -63,7 +70,10 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         raise click.UsageError("give --duration or --frames, not both")
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
-        start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
+        start=start, duration=duration,
+        frames=nframes if isinstance(nframes, int) else None,
+        frame_range=nframes if isinstance(nframes, tuple) else None, shard=shard,
+        mouse=mouse, date=date,
         timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init, stand_in=stand_in,
     )
     show_progress = sys.stderr.isatty()

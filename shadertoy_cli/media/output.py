@@ -110,7 +110,7 @@ def check_target(spec: OutputSpec) -> None:
     if spec.kind in ("still", "gif", "wav"):
         _check_writable(spec.target)
     elif spec.kind == "sequence":
-        _check_writable(spec.target % 0)
+        _check_writable(sequence_path(spec.target, 0))
 
 
 # --- stills ---------------------------------------------------------------------------------
@@ -412,15 +412,17 @@ def sequence_path(pattern: str, index: int) -> str:
 
 
 class SequenceWriter(FrameWriter):
-    """Numbered stills from a printf pattern (``out/%04d.png``), frame 0 first, each written
-    atomically as it arrives (PNG at zlib level 1: these are intermediates for ffmpeg)."""
+    """Numbered stills from a printf pattern (``out/%04d.png``), numbered from ``first`` (the
+    global frame number of the first frame), each written atomically as it arrives (PNG at zlib
+    level 1: these are intermediates for ffmpeg)."""
 
-    def __init__(self, pattern: str):
+    def __init__(self, pattern: str, first: int = 0):
         self.pattern = pattern
+        self.first = first
         super().__init__()
 
     def _encode(self, arr: np.ndarray) -> None:
-        path = sequence_path(self.pattern, len(self.written))
+        path = sequence_path(self.pattern, self.first + len(self.written))
         write_still(path, arr, fast=True)
         self.written.append(path)
 

@@ -19,7 +19,7 @@ from shadertoy_cli.media import output
 from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
-                                 single_frame, timeline)
+                                 frame_span, shard_bounds, single_frame, timeline)
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
                                   render_sound_blocks)
 from shadertoy_cli.shader import Shader, load_shader
@@ -41,6 +41,10 @@ class RenderJob:
     start: float | None = None
     duration: float | None = None
     frames: int | None = None
+    #: the global frames A <= n < B (``--frames A:B``): iFrame n, iTime n/fps, file number n
+    frame_range: tuple[int, int] | None = None
+    #: (K, N): only the K-th (from 1) of N equal parts of the frames asked for (``--shard K/N``)
+    shard: tuple[int, int] | None = None
     mouse: tuple[float, float, float, float] | None = None
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
@@ -61,18 +65,25 @@ class ResolvedJob:
     fps: float
     duration: float = 0.0  # audio only
 
+    @property
+    def outputs(self) -> list[FrameInputs]:
+        """The frames that are output, in order (``frames`` less those drawn for history)."""
+        return [f for f, e in zip(self.frames, self.emit) if e]
+
 
 def resolve(job: RenderJob) -> ResolvedJob:
     """Fill in defaults (from the folder's chapter.toml, when it has one) and check the options
     fit."""
     shader = load_shader(job.shader)
     chapter = shader.chapter  # however the folder was named: number, slug or path
-    animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
+    animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None
+                                             or job.frame_range is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
     if spec.kind == "wav":
-        if job.frames is not None or job.time is not None or job.frame is not None:
+        if (job.frames is not None or job.frame_range is not None or job.time is not None
+                or job.frame is not None or job.shard is not None):
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
-                             "--time/--frame/--frames")
+                             "--time/--frame/--frames/--shard")
         return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
                            job.duration or sound.DEFAULT_DURATION)
     multi = spec.multi_frame or animated_stdout
@@ -88,17 +99,34 @@ def resolve(job: RenderJob) -> ResolvedJob:
             raise UsageError(f"--fps {fps:g} is too fast for a GIF: its delays are whole "
                              "centiseconds and browsers play delays under 20 ms at 100 ms; use "
                              f"--fps {MAX_GIF_FPS:g} or less, or a PNG sequence")
-        if job.frames is not None:
+        if job.frame_range is not None:
+            if job.start is not None or job.duration is not None or job.frames is not None:
+                raise UsageError("--frames A:B names global frames (iFrame n, iTime n/fps); "
+                                 "give it without --start and --duration")
+            first, stop = job.frame_range
+            count = stop - first
+        elif job.frames is not None:
             count = job.frames
         else:
             count = frame_count(job.duration or float(gif.get("duration", DEFAULT_DURATION)), fps)
         if count > 100_000:
             raise UsageError(f"{count} frames is too many (at most 100000)")
-        frames = timeline(start=job.start or 0.0, count=count, fps=fps, **extra)
+        if job.frame_range is not None:
+            frames = frame_span(first, stop, fps=fps, **extra)
+        else:
+            frames = timeline(start=job.start or 0.0, count=count, fps=fps, **extra)
+        if job.shard is not None:
+            k, n = job.shard
+            lo, hi = shard_bounds(len(frames), k, n)
+            if lo == hi:
+                raise UsageError(f"--shard {k}/{n} is empty: {len(frames)} frames make at most "
+                                 f"{len(frames)} shards")
+            frames = frames[lo:hi]
     else:
-        if job.duration is not None or job.frames is not None or job.start is not None:
-            raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
-                             "for .gif, frame sequences and raw streams")
+        if (job.duration is not None or job.frames is not None or job.start is not None
+                or job.frame_range is not None or job.shard is not None):
+            raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames/"
+                             "--shard are for .gif, frame sequences and raw streams")
         fps = job.fps or DEFAULT_FPS
         t = job.time
         if t is None and job.frame is None:
@@ -127,8 +155,9 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     total = sum(r.emit)
     written: list[str] = []
     if spec.kind in ("gif", "sequence"):
+        # a sequence is numbered by global frame, so shards and ranges never overwrite each other
         writer = (output.GifWriter(spec.target, r.fps) if spec.kind == "gif"
-                  else output.SequenceWriter(spec.target))
+                  else output.SequenceWriter(spec.target, first=r.outputs[0].frame))
         with writer:  # each frame is encoded while the next is drawn
             for i, arr in enumerate(frames_iter, 1):
                 writer.add(arr)
