@@ -145,3 +145,8 @@ class RenderTimeout(ShadertoyError):
 
 class OutputError(ShadertoyError):
     """An output file cannot be written."""
+
+
+class ClusterError(ShadertoyError):
+    """A render farm could not be used: Dask is not installed, the scheduler cannot be
+    reached, or its workers kept dying."""

@@ -56,11 +56,29 @@ from shadertoy_cli.frame import DEFAULT_DATE
                    "music, video).")
 @click.option("--no-zero-init", is_flag=True,
               help="Leave uninitialised variables alone (WebGL zeroes them; for comparison).")
+@click.option("--save-state", metavar="FILE",
+              help="After the last frame, write the simulation's state (every buffer, Cube A, "
+                   "the frame number) to FILE, for --resume-state (docs/scaling.md).")
+@click.option("--resume-state", metavar="FILE", multiple=True,
+              type=click.Path(exists=True, dir_okay=False),
+              help="Start the buffers from a state saved by --save-state instead of frame 0; "
+                   "the frames go on from its frame. Repeatable with --cluster/--workers: each "
+                   "state starts a segment that renders side by side with the others.")
+@click.option("--cluster", metavar="ADDRESS",
+              help="Render on a running Dask scheduler, e.g. tcp://HOST:8786 (needs the "
+                   "[cluster] extra; docs/scaling.md).")
+@click.option("--workers", type=click.IntRange(min=1),
+              help="Render on a local Dask cluster of N worker processes (needs the [cluster] "
+                   "extra).")
+@click.option("--chunk", type=click.IntRange(min=1),
+              help="Frames per task with --cluster/--workers (default: about 4 tasks per "
+                   "worker, at most 16 frames each).")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
            nframes: int | tuple[int, int] | None, shard: tuple[int, int] | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
-           stand_in: str | None,
-           no_zero_init: bool) -> None:
+           stand_in: str | None, no_zero_init: bool, save_state: str | None,
+           resume_state: tuple[str, ...], cluster: str | None, workers: int | None,
+           chunk: int | None) -> None:
     """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
     from shadertoy_cli.render import job as jobs
 
@@ -68,6 +86,11 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         raise click.UsageError("give --time or --frame, not both")
     if duration is not None and nframes is not None:
         raise click.UsageError("give --duration or --frames, not both")
+    if cluster is not None and workers is not None:
+        raise click.UsageError("give --cluster (a running scheduler) or --workers (a local "
+                               "cluster), not both")
+    if chunk is not None and cluster is None and workers is None:
+        raise click.UsageError("--chunk sizes the tasks of --cluster/--workers")
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration,
@@ -75,6 +98,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         frame_range=nframes if isinstance(nframes, tuple) else None, shard=shard,
         mouse=mouse, date=date,
         timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init, stand_in=stand_in,
+        save_state=save_state, resume_state=resume_state, cluster=cluster, workers=workers,
+        chunk=chunk,
     )
     show_progress = sys.stderr.isatty()
     bar_ctx: Any = None
@@ -90,7 +115,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         if done == total:
             bar_ctx.__exit__(None, None, None)
 
-    written = jobs.run_render(job, progress=progress, stdout=sys.stdout.buffer)
+    written = jobs.run_render(job, progress=progress, stdout=sys.stdout.buffer,
+                              note=lambda text: click.echo(text, err=True))
     for path in written:
         click.echo(path, err=True)
 

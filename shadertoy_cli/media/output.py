@@ -106,6 +106,11 @@ def _check_writable(dest: str | os.PathLike[str]) -> None:
         raise OutputError(f"{dest}: error: cannot write: is a directory")
 
 
+def check_writable(dest: str | os.PathLike[str]) -> None:
+    """Fail before rendering when a file at ``dest`` clearly cannot be written."""
+    _check_writable(dest)
+
+
 def check_target(spec: OutputSpec) -> None:
     if spec.kind in ("still", "gif", "wav"):
         _check_writable(spec.target)

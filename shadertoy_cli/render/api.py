@@ -19,7 +19,7 @@ import threading
 import time
 import traceback
 from dataclasses import dataclass, replace
-from typing import Any, Iterable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from shadertoy_cli.checks import rules as checks
 from shadertoy_cli.frame import MAX_SIZE, FrameInputs
 from shadertoy_cli.passes import CUBE_SIZE
 from shadertoy_cli.shader import Shader
+
+if TYPE_CHECKING:
+    from shadertoy_cli.render.state import SimState
 
 #: Default limit for the GL work of one frame (and for compiling), in seconds.
 DEFAULT_TIMEOUT = 60.0
@@ -68,6 +71,10 @@ class RenderRequest:
     draw_only: bool = False
     stand_in: str | None = None
     cube_size: int = CUBE_SIZE
+    #: the buffers to start from (``Renderer.buffer_state()`` of an earlier render), or None
+    state_in: dict | None = None
+    #: send every buffer back after the last frame, before "done"
+    keep_state: bool = False
 
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
@@ -157,6 +164,8 @@ def _worker_main(conn: Any) -> None:
             with Renderer(req.shader, req.size, float_output=req.float_output,
                           zero_init=req.zero_init, ctx=ctx, stand_in=req.stand_in,
                           cube_size=req.cube_size) as r:
+                if req.state_in is not None:
+                    r.load_buffer_state(req.state_in)
                 r.finish()
                 compile_s = time.perf_counter() - t0
                 out.send(("compiled", ctx_s, compile_s))
@@ -173,6 +182,8 @@ def _worker_main(conn: Any) -> None:
                     arr = r.read()  # a fresh array: the outbox may hold it while we draw on
                     t3 = time.perf_counter()
                     out.send(("frame", t2 - t1, t3 - t2), memoryview(arr).cast("B"))
+                if req.keep_state:
+                    out.send(("state", r.buffer_state()))
             out.send(("done",))
         except errors.CompileError as e:
             out.send(("compile_error", e.diagnostics))
@@ -268,9 +279,11 @@ def needs_history(shader: Shader) -> bool:
     return any(p.kind.value in ("buffer", "cubemap") for p in shader.passes.values())
 
 
-def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
-    """The frames to draw so stateful passes reach ``frames``: 0..last at the same fps, with the
-    requested ones marked to be sent back. Frames already consecutive from 0 cost nothing extra."""
+def with_history(frames: Sequence[FrameInputs],
+                 first: int = 0) -> tuple[list[FrameInputs], list[bool]]:
+    """The frames to draw so stateful passes reach ``frames``: first..last at the same fps
+    (``first`` > 0 when the buffers start from a saved state), with the requested ones marked to
+    be sent back. Frames already consecutive from ``first`` cost nothing extra."""
     if not frames:
         return [], []
     fps = frames[0].fps
@@ -278,7 +291,7 @@ def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list
     last = max(wanted)
     base = frames[0]
     out, emit = [], []
-    for n in range(last + 1):
+    for n in range(first, last + 1):
         f = wanted.get(n) or replace(base, time=n / fps, frame=n,
                                      mouse=base.mouse, keyboard=base.keyboard)
         out.append(f)
@@ -286,14 +299,15 @@ def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list
     return out, emit
 
 
-def plan_frames(shader: Shader,
-                frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
-    """What to draw for ``frames``: with buffers, every frame from 0 (those asked for flagged
-    True, the rest only advance the state); and the manifest's scripted input applied."""
+def plan_frames(shader: Shader, frames: Sequence[FrameInputs],
+                first: int = 0) -> tuple[list[FrameInputs], list[bool]]:
+    """What to draw for ``frames``: with buffers, every frame from 0 (or from ``first``, the
+    frame a resumed state continues at; those asked for flagged True, the rest only advance the
+    state); and the manifest's scripted input applied."""
     from shadertoy_cli.media.textures import apply_script
 
     if needs_history(shader):
-        drawn, emit = with_history(frames)
+        drawn, emit = with_history(frames, first)
     else:
         drawn, emit = list(frames), [True] * len(frames)
     return apply_script(shader.manifest, drawn), emit
@@ -313,6 +327,8 @@ def iter_frames(
     emit: Sequence[bool] | None = None,
     stand_in: str | None = None,
     cube_size: int = CUBE_SIZE,
+    resume: SimState | None = None,
+    final_state: list | None = None,
 ) -> Iterator[np.ndarray]:
     """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top,
     one per frame asked for, in the order asked.
@@ -323,12 +339,22 @@ def iter_frames(
     frames: those flagged False are drawn (advancing buffers) but not sent back. Each frame (and
     the compile) must finish within ``timeout`` seconds, else the worker is killed and
     :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
+
+    ``resume`` (a :class:`~shadertoy_cli.render.state.SimState`) starts the buffers from a saved
+    state instead of frame 0: the frames must then start at or after its frame. ``final_state``,
+    when given, receives the :class:`SimState` after the last frame drawn (the buffers'
+    contents; a shader without buffers has an empty one).
     """
     w, h = _check_size(size)
     frames = list(frames)
+    if resume is not None and frames:
+        from shadertoy_cli.render.state import check_resumable
+
+        check_resumable(resume, shader, (w, h), frames[0].fps, min(f.frame for f in frames),
+                        zero_init=zero_init, cube_size=cube_size)
     if emit is None:
         asked = frames
-        frames, emit = plan_frames(shader, frames)
+        frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
         if [f.frame for f in asked] != [f.frame for f, e in zip(frames, emit) if e]:
             # asked out of order or twice: simulate once, hand back in the order asked
             got = {}
@@ -337,7 +363,8 @@ def iter_frames(
                                           zero_init=zero_init, timeout=timeout,
                                           compile_timeout=compile_timeout, stats=stats,
                                           draw_only=draw_only, emit=emit, stand_in=stand_in,
-                                          cube_size=cube_size)):
+                                          cube_size=cube_size, resume=resume,
+                                          final_state=final_state)):
                 got[f.frame] = arr.copy()
             for f in asked:
                 yield got[f.frame]
@@ -345,7 +372,9 @@ def iter_frames(
     emit = list(emit)
     checks.precheck(shader)  # the site's rules first, in the same words as `shadertoy lint`
     req = RenderRequest(shader, (w, h), tuple(frames), tuple(emit), float_output, zero_init,
-                        draw_only, stand_in, cube_size)
+                        draw_only, stand_in, cube_size,
+                        resume.buffers if resume is not None else None,
+                        final_state is not None and bool(frames))
     # a deadline per emitted frame covers the frames drawn silently before it
     per_emit = []
     pending = 0
@@ -382,6 +411,12 @@ def iter_frames(
         worker.wait(timeout, _describe(shader, None, timeout or 0))
         msg = worker.recv()
         _raise_from(msg)
+        if msg[0] == "state":
+            final_state.append(_state_after(shader, (w, h), frames[-1], msg[1], zero_init,
+                                            cube_size))
+            worker.wait(timeout, _describe(shader, None, timeout or 0))
+            msg = worker.recv()
+            _raise_from(msg)
         done = True
         if stats is not None:
             stats.append(RenderStats(ctx_s, compile_s, draw_s, read_s))
@@ -389,6 +424,14 @@ def iter_frames(
         if not done:
             # the consumer stopped early or something failed: the worker is mid-job, drop it
             _drop_worker()
+
+
+def _state_after(shader: Shader, size: tuple[int, int], last: FrameInputs,
+                 buffers: dict[str, np.ndarray], zero_init: bool, cube_size: int) -> SimState:
+    from shadertoy_cli.render.state import SimState, sources_hash
+
+    return SimState(last.frame + 1, size, last.fps, sources_hash(shader), buffers,
+                    bytes(last.keyboard), cube_size, zero_init)
 
 
 def render_frame(

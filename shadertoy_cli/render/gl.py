@@ -467,6 +467,38 @@ class Renderer(GLOwner):
         data = t.fbos[t.front].read(components=4, dtype="f4")
         return np.frombuffer(data, np.float32).reshape(self.height, self.width, 4)[::-1].copy()
 
+    def buffer_state(self) -> dict[str, np.ndarray]:
+        """Every buffer's and Cube A's front texture, exactly as GL stores it: the state the next
+        frame reads (see :mod:`shadertoy_cli.render.state`). Buffers float32 (h, w, 4) with row
+        0 at the bottom; Cube A float16 (6, n, n, 4) in GL's face order."""
+        out: dict[str, np.ndarray] = {}
+        for name, t in self.targets.items():
+            if name == CUBE_A:
+                n = self.cube_size
+                faces = [np.frombuffer(t.texture.read(face, alignment=1), np.float16)
+                         for face in range(6)]
+                out[name] = np.stack(faces).reshape(6, n, n, 4)
+            else:
+                data = t.fbos[t.front].read(components=4, dtype="f4")
+                out[name] = np.frombuffer(data, np.float32).reshape(self.height, self.width, 4)
+        return out
+
+    def load_buffer_state(self, buffers: dict[str, np.ndarray]) -> None:
+        """Put ``buffers`` (as :meth:`buffer_state` gives them) in the front textures, so the next
+        frame drawn reads them as it would have read the frame before."""
+        if set(buffers) != set(self.targets):
+            raise InputError(f"the state holds {sorted(buffers)}; the shader has "
+                             f"{sorted(self.targets)}", path=self.shader.path)
+        for name, t in self.targets.items():
+            a = np.ascontiguousarray(buffers[name])
+            if name == CUBE_A:
+                for face in range(6):
+                    t.texture.write(face, a[face].astype(np.float16, copy=False).tobytes())
+            else:
+                t.texture.write(a.astype(np.float32, copy=False).tobytes())
+            if t.mipmaps:
+                t.texture.build_mipmaps()
+
     def render(self, inputs: FrameInputs) -> np.ndarray:
         self.draw(inputs)
         return self.read()

@@ -6,11 +6,12 @@ through a callback.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as dt
 import shutil
 import subprocess
 from dataclasses import dataclass
-from typing import BinaryIO, Callable
+from typing import Any, BinaryIO, Callable, Iterator
 
 from shadertoy_cli import __version__
 
@@ -20,8 +21,10 @@ from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  frame_span, shard_bounds, single_frame, timeline)
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames, plan_frames,
-                                  render_sound_blocks)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
+                                     needs_history, plan_frames, render_sound_blocks)
+from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
+                                        save_state)
 from shadertoy_cli.shader import Shader, load_shader
 
 DEFAULT_SIZE = (640, 360)
@@ -52,6 +55,21 @@ class RenderJob:
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
+    #: write the simulation's state (every buffer) here after the last frame
+    save_state: str | None = None
+    #: continue from these saved states: one run starts from the latest at or before its first
+    #: frame; a farm also starts a segment at each later one
+    resume_state: tuple[str, ...] = ()
+    #: a running Dask scheduler to send the frames to (``tcp://host:8786``)
+    cluster: str | None = None
+    #: start a local Dask cluster of this many worker processes
+    workers: int | None = None
+    #: frames per farm task (default: about four tasks per worker, at most 16 frames each)
+    chunk: int | None = None
+
+    @property
+    def farmed(self) -> bool:
+        return self.cluster is not None or self.workers is not None
 
 
 @dataclass(frozen=True)
@@ -64,6 +82,9 @@ class ResolvedJob:
     emit: list[bool]
     fps: float
     duration: float = 0.0  # audio only
+    #: the state the buffers start from (``--resume-state``), and every state given, by frame
+    resume: SimState | None = None
+    states: tuple[SimState, ...] = ()
 
     @property
     def outputs(self) -> list[FrameInputs]:
@@ -81,9 +102,11 @@ def resolve(job: RenderJob) -> ResolvedJob:
     spec = output.parse_output(job.output, animated=animated_stdout)
     if spec.kind == "wav":
         if (job.frames is not None or job.frame_range is not None or job.time is not None
-                or job.frame is not None or job.shard is not None):
+                or job.frame is not None or job.shard is not None or job.save_state
+                or job.resume_state or job.farmed):
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
-                             "--time/--frame/--frames/--shard")
+                             "--time/--frame/--frames/--shard/--save-state/--resume-state/"
+                             "--cluster/--workers")
         return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
                            job.duration or sound.DEFAULT_DURATION)
     multi = spec.multi_frame or animated_stdout
@@ -132,26 +155,71 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is None and job.frame is None:
             t = (chapter.still_time if chapter else None) or 0.0
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
-    # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
-    frames, emit = plan_frames(shader, frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps)
+    # buffers carry state: simulate every frame from 0 (or from a saved state) so feedback
+    # reaches the site's state
+    states, resume = _states(job, shader, size, fps, frames)
+    frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
+    return ResolvedJob(shader, spec, size, frames, emit, fps, resume=resume, states=states)
+
+
+def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
+            frames: list[FrameInputs]) -> tuple[tuple[SimState, ...], SimState | None]:
+    """The states given with --resume-state (checked against this render), and the one the
+    buffers start from: the latest at or before the first frame."""
+    if not (job.resume_state or job.save_state):
+        return (), None
+    if not needs_history(shader):
+        raise no_state_error(shader, "--resume-state" if job.resume_state else "--save-state")
+    if len(job.resume_state) > 1 and not job.farmed:
+        raise UsageError("several --resume-state files start segments side by side on a farm; "
+                         "give one, or --cluster/--workers")
+    first = min(f.frame for f in frames)
+    states = sorted((load_state(p) for p in job.resume_state), key=lambda st: st.frame)
+    for st in states:
+        check_resumable(st, shader, size, fps, max(first, st.frame), zero_init=job.zero_init)
+    before = [st for st in states if st.frame <= first]
+    if states and not before and not job.farmed:  # a farm starts from frame 0 up to the first
+        check_resumable(states[0], shader, size, fps, first, zero_init=job.zero_init)
+    return tuple(states), (before[-1] if before else None)
 
 
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
-               stdout: BinaryIO | None = None) -> list[str]:
-    """Render ``job``; returns the paths written (empty for stdout)."""
+               stdout: BinaryIO | None = None,
+               note: Callable[[str], None] | None = None) -> list[str]:
+    """Render ``job``; returns the paths written (empty for stdout). ``note`` receives what the
+    user should know before a long render (how a farm splits it)."""
     r = resolve(job)
     spec = r.spec
     output.check_target(spec)
+    if job.save_state:
+        output.check_writable(job.save_state)
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
                         samples)
         return [spec.target]
-    frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
-                              zero_init=job.zero_init, timeout=job.timeout,
-                              compile_timeout=job.compile_timeout, emit=r.emit,
-                              stand_in=job.stand_in)
+    final: list[SimState] | None = [] if job.save_state else None
+    if job.farmed:
+        from shadertoy_cli.farm.gather import farm_frames
+
+        frames_iter = farm_frames(job, r, final_state=final, note=note)
+    else:
+        frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
+                                  zero_init=job.zero_init, timeout=job.timeout,
+                                  compile_timeout=job.compile_timeout, emit=r.emit,
+                                  stand_in=job.stand_in, resume=r.resume, final_state=final)
+    with contextlib.closing(frames_iter):  # a farm's cluster closes with it
+        written = _write_frames(r, frames_iter, progress, stdout)
+    if job.save_state and final:
+        save_state(job.save_state, final[0])
+        written.append(job.save_state)
+    return written
+
+
+def _write_frames(r: ResolvedJob, frames_iter: Iterator[Any],
+                  progress: Callable[[int, int], None] | None,
+                  stdout: BinaryIO | None) -> list[str]:
+    spec = r.spec
     total = sum(r.emit)
     written: list[str] = []
     if spec.kind in ("gif", "sequence"):

@@ -1,0 +1,75 @@
+"""Reaching a Dask cluster: a running scheduler by address, or a local cluster started (and
+stopped) for one command."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import socket
+from typing import Any, Iterator
+
+from shadertoy_cli.errors import ClusterError
+from shadertoy_cli.farm import require_dask
+
+#: Seconds to wait for a scheduler that accepts the connection to answer.
+CONNECT_TIMEOUT = 10.0
+#: Dask's default scheduler port, for an address given without one.
+DEFAULT_PORT = 8786
+
+
+def check_reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail at once, in one line, when nothing listens at a tcp:// or tls:// ``address`` (Dask's
+    own client would retry until its timeout and then say only that it timed out)."""
+    from distributed.comm import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme not in ("tcp", "tls"):
+            return
+        host, port = parse_host_port(location, DEFAULT_PORT)
+    except ValueError as e:
+        raise ClusterError(f"--cluster {address!r} is not a scheduler address like "
+                           f"tcp://HOST:{DEFAULT_PORT} ({e})") from None
+    try:
+        socket.create_connection((host, port), timeout).close()
+    except OSError as e:
+        raise ClusterError(f"cannot reach a Dask scheduler at {address}: "
+                           f"{e.strerror or e or type(e).__name__}; start one with `dask "
+                           "scheduler` and workers with `dask worker` (docs/scaling.md), or "
+                           "use --workers N for a local cluster") from None
+
+
+def local_env(workers: int) -> dict[str, str]:
+    """The environment of a local cluster's workers: llvmpipe's rasterizer threads shared out
+    between them (unless ``LP_NUM_THREADS`` is set), so N workers do not each start a thread per
+    core."""
+    if "LP_NUM_THREADS" in os.environ:
+        return {}
+    return {"LP_NUM_THREADS": str(max(1, (os.cpu_count() or 1) // workers))}
+
+
+@contextlib.contextmanager
+def open_client(address: str | None = None, workers: int | None = None) -> Iterator[Any]:
+    """A Dask client for ``address``, or for a local cluster of ``workers`` processes (one
+    thread each, on 127.0.0.1 only) that is closed with it."""
+    distributed = require_dask("--workers" if address is None else "--cluster")
+    if address is not None:
+        check_reachable(address)
+        try:
+            client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError) as e:
+            raise ClusterError(f"cannot connect to the Dask scheduler at {address}: "
+                               f"{e}") from None
+        with contextlib.closing(client):
+            yield client
+        return
+    n = workers or 1
+    cluster = distributed.LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+        dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL, env=local_env(n))
+    try:
+        with distributed.Client(cluster, set_as_default=False) as client:
+            yield client
+    finally:
+        cluster.close()

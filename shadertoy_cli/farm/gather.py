@@ -1,0 +1,126 @@
+"""The client's side of a farmed render: submit the plan's tasks a window at a time, hand their
+frames back in order, and turn a cluster's failures into one clear error.
+
+Frames come back in the order of the plan whatever order the workers finish in, so the writers
+of :mod:`shadertoy_cli.media.output` (sequences, GIFs, stills, raw streams; each written
+atomically) work as they do for one machine. At most a window of tasks (two per worker
+thread) is in flight, so a client slower than the workers (encoding a GIF, say) does not make
+them pile up every frame of the render in memory.
+
+A worker that dies mid-task is Dask's to handle: the scheduler runs its tasks again on another
+worker (up to ``distributed.scheduler.allowed-failures`` times, 3 by default). Every frame is a
+pure function of its inputs, so the output is the same frame for frame. A task that fails
+(a compile error, a timeout) fails the same way anywhere: it is raised once, here, and the
+rest of the tasks are cancelled.
+"""
+
+from __future__ import annotations
+
+import collections
+import uuid
+from typing import TYPE_CHECKING, Any, Callable, Iterator
+
+import numpy as np
+
+from shadertoy_cli.errors import ClusterError, ShadertoyError
+from shadertoy_cli.farm.plan import FarmPlan, RenderOptions, plan
+from shadertoy_cli.farm.tasks import ChunkResult, frames_of, render_chunk, state_of
+
+if TYPE_CHECKING:
+    from shadertoy_cli.render.job import RenderJob, ResolvedJob
+
+#: Tasks in flight per worker thread.
+WINDOW_PER_THREAD = 2
+
+
+def worker_threads(client: Any) -> int:
+    """Threads across the cluster's workers now (at least 1, for a cluster still starting)."""
+    return max(1, sum(client.nthreads().values()))
+
+
+def _failure(exc: BaseException, what: str) -> ShadertoyError:
+    """A cluster's failure as one line."""
+    import distributed
+
+    if isinstance(exc, ShadertoyError):
+        return exc
+    if isinstance(exc, distributed.KilledWorker):
+        return ClusterError(f"the Dask workers running {what} kept dying (a worker ran out of "
+                            "memory or was killed); see the workers' logs")
+    if isinstance(exc, distributed.client.FutureCancelledError) or type(exc).__name__ in (
+            "CancelledError", "FutureCancelledError"):
+        return ClusterError(f"the Dask cluster cancelled {what} (was it shut down?)")
+    return ClusterError(f"{what} failed on the Dask cluster: {type(exc).__name__}: {exc}")
+
+
+def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = None,
+             stats: list | None = None) -> Iterator[np.ndarray]:
+    """Run ``farm_plan`` on ``client``'s cluster; yields every emitted frame in order.
+
+    ``final_state`` receives the last chunk's end state when it kept one; ``stats`` each
+    chunk's :class:`~shadertoy_cli.farm.tasks.ChunkResult` less its frames."""
+    chunks = farm_plan.chunks
+    token = uuid.uuid4().hex[:8]
+    # (chunk, the future whose result comes to the client, the task's own future)
+    pending: collections.deque = collections.deque()
+    states: dict[int, Any] = {}  # chunk index -> future of its end state, for the next chunk
+    submitted = 0
+    window = WINDOW_PER_THREAD * worker_threads(client)
+
+    def submit() -> None:
+        nonlocal submitted
+        i, c = submitted, chunks[submitted]
+        submitted += 1
+        key = f"shadertoy-{i:05d}-{token}"
+        prev = states.pop(i - 1) if c.chained else None
+        task = client.submit(render_chunk, c, prev, key=key)
+        result = task
+        if c.keep_state and i + 1 < len(chunks):  # the state goes on to the next chunk
+            states[i] = client.submit(state_of, task, key=f"shadertoy-state-{i:05d}-{token}")
+            result = client.submit(frames_of, task, key=f"shadertoy-frames-{i:05d}-{token}")
+        pending.append((c, result, task))
+
+    try:
+        while submitted < len(chunks) or pending:
+            while submitted < len(chunks) and len(pending) < window:
+                submit()
+            c, result, task = pending.popleft()
+            try:
+                res: ChunkResult = result.result()
+            except Exception as e:
+                raise _failure(e, c.label) from None
+            del result, task
+            if stats is not None:
+                stats.append(ChunkResult([], None, res.stats, res.worker))
+            if final_state is not None and res.state is not None and not pending \
+                    and submitted == len(chunks):
+                final_state.append(res.state)
+            yield from res.frames
+            del res
+            window = WINDOW_PER_THREAD * worker_threads(client)
+    finally:
+        left = [f for _, r, t in pending for f in (r, t)] + list(states.values())
+        if left:
+            client.cancel(left)
+
+
+def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = None,
+                note: Callable[[str], None] | None = None) -> Iterator[np.ndarray]:
+    """The frames of a resolved render, drawn on the cluster ``job`` names (``--cluster``) or on
+    a local one it starts (``--workers``), in order."""
+    from shadertoy_cli.checks import rules
+    from shadertoy_cli.farm.cluster import open_client
+
+    rules.precheck(r.shader)  # the site's rules once, here, in the words of one machine
+    options = RenderOptions(r.spec.wants_float, job.zero_init, job.stand_in, job.timeout,
+                            job.compile_timeout)
+    segments = [(st.frame, st) for st in r.states if r.resume is None or st.frame > r.resume.frame]
+    if r.resume is not None:
+        segments.insert(0, (r.resume.frame, r.resume))
+    with open_client(job.cluster, job.workers) as client:
+        farm_plan = plan(r.shader, r.size, r.frames, r.emit, options,
+                         workers=job.workers or worker_threads(client), chunk=job.chunk,
+                         segments=segments, keep_last_state=final_state is not None)
+        if farm_plan.note and note:
+            note(farm_plan.note)
+        yield from run_plan(client, farm_plan, final_state=final_state)

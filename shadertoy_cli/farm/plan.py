@@ -1,0 +1,130 @@
+"""The client's plan of a farmed render: which frames each task draws, and in what order.
+
+A shader without buffers has no state: each frame depends only on its own inputs, so the frames
+are cut into chunks that any worker may draw in any order. A shader with buffers (or Cube A) is
+a simulation: frame n needs frame n-1's buffers. Its frames are still cut into chunks, but
+each chunk starts from the end state of the one before (a chain, one task at a time), so the
+frames come back while it runs and no worker holds the whole render. Segment states
+(``--resume-state``) start chains of their own, which then run side by side.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Sequence
+
+from shadertoy_cli.errors import format_message
+from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.passes import CUBE_SIZE
+from shadertoy_cli.render.api import needs_history
+from shadertoy_cli.shader import Shader
+
+#: At most this many frames per task by default: enough to amortise a task's compile (about
+#: 12 ms for the draw-heavy example, docs/scaling.md), few enough to balance the load.
+MAX_CHUNK = 16
+#: Aim for this many chunks per worker, so a slow worker does not hold up the end.
+CHUNKS_PER_WORKER = 4
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """How every frame is drawn: the render API's keyword arguments."""
+
+    float_output: bool = False
+    zero_init: bool = True
+    stand_in: str | None = None
+    timeout: float | None = None
+    compile_timeout: float | None = None
+    cube_size: int = CUBE_SIZE
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """One task: frames drawn in order by one worker, those flagged in ``emit`` sent back."""
+
+    shader: Shader
+    size: tuple[int, int]
+    frames: tuple[FrameInputs, ...]
+    emit: tuple[bool, ...]
+    options: RenderOptions
+    #: start from the end state of the chunk before it in the plan (a simulation's chain)
+    chained: bool = False
+    #: start from this state (a segment state the user gave); None: from frame 0 or the chain
+    state: Any = None
+    #: hand the end state back (for the next chunk of a chain, or ``--save-state``)
+    keep_state: bool = False
+
+    @property
+    def label(self) -> str:
+        """``frames A-B`` of the frames sent back (or drawn, when none is)."""
+        shown = [f.frame for f, e in zip(self.frames, self.emit) if e] or [
+            f.frame for f in self.frames]
+        return f"frames {shown[0]}-{shown[-1]}" if len(shown) > 1 else f"frame {shown[0]}"
+
+    @property
+    def outputs(self) -> int:
+        return sum(self.emit)
+
+
+@dataclass(frozen=True)
+class FarmPlan:
+    chunks: list[Chunk]
+    #: said to the user before the render (why a simulation runs in order), or None
+    note: str | None = None
+
+
+def chunk_size(outputs: int, workers: int, asked: int | None = None) -> int:
+    """Frames per task: ``asked``, else about :data:`CHUNKS_PER_WORKER` tasks per worker, at
+    most :data:`MAX_CHUNK` frames each."""
+    if asked is not None:
+        return max(1, asked)
+    return max(1, min(MAX_CHUNK, math.ceil(outputs / (CHUNKS_PER_WORKER * max(1, workers)))))
+
+
+def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
+         emit: Sequence[bool], options: RenderOptions, *, workers: int,
+         chunk: int | None = None, segments: Sequence[tuple[int, Any]] = (),
+         keep_last_state: bool = False) -> FarmPlan:
+    """Cut ``frames`` (as :func:`shadertoy_cli.render.job.resolve` planned them: with history
+    from frame 0 for a simulation) into tasks.
+
+    ``segments`` are ``(frame, state)`` pairs: a simulation's frames from ``frame`` on may
+    start from ``state`` instead of from the frames before. ``keep_last_state`` asks the last
+    chunk for its end state (``--save-state``)."""
+    frames, emit = list(frames), list(emit)
+    n = chunk_size(sum(emit), workers, chunk)
+    if not needs_history(shader):
+        chunks = [Chunk(shader, size, tuple(frames[i:i + n]), tuple(emit[i:i + n]), options)
+                  for i in range(0, len(frames), n)]
+        return FarmPlan(chunks)
+    starts = sorted(segments, key=lambda s: s[0])
+    # each segment: its first position in frames, and the state it starts from
+    bounds: list[tuple[int, Any]] = []
+    for frame, state in starts:
+        at = next((i for i, f in enumerate(frames) if f.frame == frame), None)
+        if at is not None and (not bounds or at > bounds[-1][0]):
+            bounds.append((at, state))
+    if not bounds or bounds[0][0] > 0:
+        bounds.insert(0, (0, None))
+    chunks: list[Chunk] = []
+    for s, (lo, state) in enumerate(bounds):
+        last = s + 1 == len(bounds)
+        hi = len(frames) if last else bounds[s + 1][0]
+        if not any(emit[lo:hi]) and not (last and keep_last_state):
+            continue  # history that a later segment's state makes unnecessary
+        for i in range(lo, hi, n):
+            j = min(i + n, hi)
+            chunks.append(Chunk(shader, size, tuple(frames[i:j]), tuple(emit[i:j]), options,
+                                chained=i > lo, state=state if i == lo else None,
+                                keep_state=j < hi))
+    if keep_last_state:
+        chunks[-1] = replace(chunks[-1], keep_state=True)
+    note = None
+    if all(c.chained for c in chunks[1:]):  # one chain: nothing runs side by side
+        note = format_message(
+            "has buffers, so each frame depends on the one before: its frames render in "
+            "order, one task at a time on one worker (give segment states with "
+            "--resume-state to render segments side by side; docs/scaling.md)",
+            shader.path, severity="note")
+    return FarmPlan(chunks, note)

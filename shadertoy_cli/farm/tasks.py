@@ -1,0 +1,94 @@
+"""What a Dask worker runs: the frames of one chunk, or one golden case, through the public
+render API (:func:`shadertoy_cli.render.api.iter_frames`).
+
+The render API keeps one GL worker process per process, so a Dask worker process keeps its GL
+worker, and the GL context in it, for every task it runs. A lock keeps two tasks of a Dask
+worker with several threads from using that one GL worker at once.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import socket
+import threading
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from shadertoy_cli.farm.plan import Chunk
+
+_GL_LOCK = threading.Lock()
+
+
+@dataclass(frozen=True)
+class ChunkResult:
+    #: the frames flagged in the chunk's ``emit``, in order
+    frames: list[np.ndarray] = field(repr=False)
+    #: the buffers after the chunk's last frame (when asked for)
+    state: Any = None
+    #: the render API's RenderStats of the chunk
+    stats: Any = None
+    #: where it ran: "host:pid"
+    worker: str = ""
+
+
+def _prepare_process() -> None:
+    proc = mp.current_process()
+    if proc.daemon:
+        # Dask starts its worker processes as daemons, and a daemon may not start children.
+        # The GL worker is one that exits with this process anyway: its pipe closes.
+        proc.daemon = False
+    # A Dask worker runs threads (its event loop, comms): forking it could hand the GL worker a
+    # lock held by one of them. With moderngl imported, the render API spawns its GL worker.
+    import moderngl  # noqa: F401
+
+
+def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
+    """Draw ``chunk``'s frames, starting from ``chunk.state``, else ``state`` (the end state of
+    the chunk before it in a chain), else frame 0."""
+    from shadertoy_cli.render.api import iter_frames
+
+    _prepare_process()
+    start = chunk.state if chunk.state is not None else state
+    if chunk.chained and start is None:
+        raise ValueError(f"{chunk.label}: a chained chunk was given no state")
+    final: list | None = [] if chunk.keep_state else None
+    stats: list = []
+    o = chunk.options
+    with _GL_LOCK:
+        frames = list(iter_frames(
+            chunk.shader, chunk.size, list(chunk.frames), emit=list(chunk.emit),
+            float_output=o.float_output, zero_init=o.zero_init, stand_in=o.stand_in,
+            timeout=o.timeout, compile_timeout=o.compile_timeout, cube_size=o.cube_size,
+            resume=start, final_state=final, stats=stats))
+    return ChunkResult(frames, final[0] if final else None, stats[0] if stats else None,
+                       f"{socket.gethostname()}:{os.getpid()}")
+
+
+def frames_of(result: ChunkResult) -> ChunkResult:
+    """``result`` without its state (which goes to the next chunk, not to the client)."""
+    return replace(result, state=None)
+
+
+def state_of(result: ChunkResult) -> Any:
+    return result.state
+
+
+def render_golden_case(case: Any, timeout: float | None) -> list[np.ndarray]:
+    """Every frame of one golden case (:func:`shadertoy_cli.golden.check.render_case`)."""
+    from shadertoy_cli.golden.check import render_case
+
+    _prepare_process()
+    with _GL_LOCK:
+        return render_case(case, timeout)
+
+
+def worker_gl_info() -> dict[str, str]:
+    """The GL vendor, renderer and version a worker renders with."""
+    from shadertoy_cli.render.api import gl_info
+
+    _prepare_process()
+    with _GL_LOCK:
+        return gl_info()

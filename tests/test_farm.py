@@ -1,0 +1,261 @@
+"""Render farms on a real Dask LocalCluster (2 worker processes, 1 thread each): the frames are
+those of one process, bit for bit, whatever the workers do (real GL in every worker)."""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import socket
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import psutil
+import pytest
+from click.testing import CliRunner
+
+import distributed  # the [cluster] extra: the test extra brings it, so these always run
+
+from shadertoy_cli.cli import cli
+from shadertoy_cli.media.output import read_image
+from shadertoy_cli.render.job import RenderJob, run_render
+
+ROOT = Path(__file__).resolve().parent.parent
+LIFE = ROOT / "shaders" / "game-of-life"
+BLUR = ROOT / "shaders" / "blur"
+#: frames that differ from each other and across the image
+WAVES = ("void mainImage(out vec4 c, in vec2 f) { vec2 p = f / iResolution.xy;\n"
+         "  c = vec4(0.5 + 0.5 * sin(6.0 * p.x + iTime), p.y, fract(float(iFrame) * 0.1), 1.0); }\n")
+#: slow enough (a few ms a frame on one llvmpipe thread) that a worker is killed mid-task
+SLOW = ("void mainImage(out vec4 c, in vec2 f) { float x = f.x * 0.01 + iTime;\n"
+        "  for (int i = 0; i < 400; i++) { x = fract(sin(x * 1.37) + cos(x)); }\n"
+        "  c = vec4(x, f.y / iResolution.y, float(iFrame) / 255.0, 1.0); }\n")
+
+
+def run(*args):
+    return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
+
+
+def frames_in(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def started_since(before: set[int]) -> set[int]:
+    """Processes below this one that were not there before, less those that live as long as
+    this process: Python's resource tracker, and this process's own GL worker."""
+    from shadertoy_cli.render import api
+
+    own = api._shared.proc.pid if api._shared is not None else None
+    return {p.pid for p in psutil.Process().children(recursive=True)
+            if p.pid not in before and p.pid != own
+            and "resource_tracker" not in " ".join(p.cmdline())}
+
+
+def all_gone(before: set[int]) -> bool:
+    deadline = time.monotonic() + 20
+    while started_since(before) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    return not started_since(before)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two worker processes on 127.0.0.1; closed, with every process it started, at the end."""
+    before = {p.pid for p in psutil.Process().children(recursive=True)}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                  silence_logs=logging.CRITICAL,
+                                  env={"LP_NUM_THREADS": "1"}) as c:
+        yield c
+    assert all_gone(before), f"processes left running: {started_since(before)}"
+
+
+@pytest.fixture(scope="module")
+def client(cluster):
+    with distributed.Client(cluster, set_as_default=False) as c:
+        yield c
+
+
+def single_and_farm(shader, tmp_path: Path, out: str, address: str, *extra,
+                    chunk: int) -> tuple:
+    one, farm = tmp_path / "one", tmp_path / "farm"
+    one.mkdir()
+    farm.mkdir()
+    r = run("render", shader, "-o", one / out, *extra)
+    assert r.exit_code == 0, r.output
+    r = run("render", shader, "-o", farm / out, *extra, "--cluster", address, "--chunk", chunk)
+    assert r.exit_code == 0, r.output
+    return frames_in(one), frames_in(farm), r
+
+
+def test_frames_are_bit_identical_to_one_process(cluster, shader_file, tmp_path):
+    p = shader_file(WAVES)
+    one, farm, _ = single_and_farm(p, tmp_path, "%05d.png", cluster.scheduler_address,
+                                   "--size", "64x36", "--frames", "3:17", chunk=3)
+    assert list(farm) == [f"{n:05d}.png" for n in range(3, 17)]
+    assert farm == one  # byte for byte
+    assert len(set(one.values())) == 14
+
+
+def test_a_gif_gathered_in_order(cluster, shader_file, tmp_path):
+    p = shader_file(WAVES)
+    one, farm, _ = single_and_farm(p, tmp_path, "a.gif", cluster.scheduler_address,
+                                   "--size", "32x18", "--frames", "10", chunk=2)
+    assert farm == one
+
+
+def test_float_frames_keep_their_values(cluster, shader_file, tmp_path):
+    p = shader_file(WAVES)
+    one, farm, _ = single_and_farm(p, tmp_path, "f%02d.exr", cluster.scheduler_address,
+                                   "--size", "16x8", "--frames", "0:5", chunk=2)
+    assert list(farm) == list(one) == [f"f{n:02d}.exr" for n in range(5)]
+    for name in one:
+        a = read_image(tmp_path / "one" / name)
+        assert a.dtype == np.float32
+        assert np.array_equal(a, read_image(tmp_path / "farm" / name))
+
+
+def test_shards_on_the_farm_together_equal_the_whole(cluster, shader_file, tmp_path):
+    p = shader_file(WAVES)
+    (tmp_path / "whole").mkdir()
+    (tmp_path / "shards").mkdir()
+    assert run("render", p, "-o", tmp_path / "whole" / "%03d.png", "--size", "32x18",
+               "--frames", "0:11").exit_code == 0
+    for k in (1, 2, 3):
+        r = run("render", p, "-o", tmp_path / "shards" / "%03d.png", "--size", "32x18",
+                "--frames", "0:11", "--shard", f"{k}/3", "--cluster", cluster.scheduler_address)
+        assert r.exit_code == 0, r.output
+    assert frames_in(tmp_path / "shards") == frames_in(tmp_path / "whole")
+
+
+@pytest.mark.parametrize("shader", [LIFE, BLUR], ids=["game-of-life", "blur"])
+def test_a_simulation_runs_as_a_chain_and_segments_side_by_side(cluster, shader, tmp_path):
+    opts = ("--size", "48x27", "--frames", "0:14")
+    one, chain, r = single_and_farm(shader, tmp_path, "%04d.png", cluster.scheduler_address,
+                                    *opts, chunk=3)
+    assert chain == one and len(one) == 14
+    assert r.output.count("note: has buffers, so each frame depends on the one before") == 1
+    # segment states from earlier runs: 0-5 from frame 0, 5-9 and 9-14 from their states
+    s5, s9 = tmp_path / "s5.state", tmp_path / "s9.state"
+    (tmp_path / "pre").mkdir()
+    assert run("render", shader, "-o", tmp_path / "pre" / "%04d.png", "--size", "48x27",
+               "--frames", "0:5", "--save-state", s5).exit_code == 0
+    assert run("render", shader, "-o", tmp_path / "pre" / "%04d.png", "--size", "48x27",
+               "--frames", "5:9", "--resume-state", s5, "--save-state", s9).exit_code == 0
+    seg = tmp_path / "seg"
+    seg.mkdir()
+    r = run("render", shader, "-o", seg / "%04d.png", *opts, "--resume-state", s5,
+            "--resume-state", s9, "--chunk", "2", "--cluster", cluster.scheduler_address)
+    assert r.exit_code == 0, r.output
+    assert "note:" not in r.output  # the segments run side by side
+    assert frames_in(seg) == one
+
+
+def _gl_workers(client) -> dict[str, int]:
+    """Each Dask worker's GL worker process id (0 while it has none)."""
+    def gl_pid() -> int:
+        from shadertoy_cli.render import api
+
+        return api._shared.proc.pid if api._shared is not None else 0
+
+    return client.run(gl_pid)
+
+
+def test_each_worker_keeps_its_gl_worker_across_tasks(cluster, client, shader_file, tmp_path):
+    p = shader_file(WAVES)
+    job = RenderJob(str(p), str(tmp_path / "%03d.png"), size=(16, 8), frame_range=(0, 12),
+                    cluster=cluster.scheduler_address, chunk=1)
+    run_render(job)
+    first = _gl_workers(client)
+    run_render(job)
+    assert _gl_workers(client) == first and all(first.values())
+    assert len(set(first.values())) == 2  # one each
+
+
+def test_a_killed_worker_leaves_the_output_complete_and_identical(cluster, client,
+                                                                  shader_file, tmp_path):
+    p = shader_file(SLOW)
+    (tmp_path / "one").mkdir()
+    (tmp_path / "farm").mkdir()
+    opts = dict(size=(96, 54), frame_range=(0, 24))
+    run_render(RenderJob(str(p), str(tmp_path / "one" / "%03d.png"), **opts))
+    pids = client.run(os.getpid)
+    gl = _gl_workers(client)
+    killed: list[int] = []
+
+    def kill_one(done: int, total: int) -> None:
+        if killed or done < 2:
+            return
+        busy = [w for w, keys in client.processing().items() if keys and w in pids]
+        victim = busy[0] if busy else next(iter(pids))
+        os.kill(pids[victim], signal.SIGKILL)
+        killed.extend([pids[victim], gl[victim]])
+
+    run_render(RenderJob(str(p), str(tmp_path / "farm" / "%03d.png"), **opts,
+                         cluster=cluster.scheduler_address, chunk=2), progress=kill_one)
+    assert killed
+    assert frames_in(tmp_path / "farm") == frames_in(tmp_path / "one")
+    assert len(frames_in(tmp_path / "farm")) == 24
+    client.wait_for_workers(2, timeout=30)  # the nanny started a new one
+    assert killed[0] not in client.run(os.getpid).values()
+    deadline = time.monotonic() + 20  # the dead worker's GL worker exits on its own
+    while any(psutil.pid_exists(q) and psutil.Process(q).status() != psutil.STATUS_ZOMBIE
+              for q in killed[1:] if q) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(psutil.pid_exists(q) and psutil.Process(q).status() != psutil.STATUS_ZOMBIE
+                   for q in killed[1:] if q)
+
+
+def test_a_compile_error_is_reported_once(cluster, shader_file, tmp_path):
+    bad = shader_file("void mainImage(out vec4 c, in vec2 f) {\n  c = vec4(nope);\n}\n", "bad.glsl")
+    out = tmp_path / "out"
+    out.mkdir()
+    one = run("render", bad, "-o", out / "%03d.png", "--frames", "12", "--size", "16x8")
+    farm = run("render", bad, "-o", out / "%03d.png", "--frames", "12", "--size", "16x8",
+               "--chunk", "1", "--cluster", cluster.scheduler_address)
+    assert one.exit_code == farm.exit_code == 1
+    assert farm.output == one.output
+    assert farm.output.count("`nope' undeclared") == 1
+    assert list(out.iterdir()) == []
+
+
+def test_a_scheduler_where_nothing_listens_fails_fast(shader_file, tmp_path):
+    with socket.socket() as s:  # a port that was free a moment ago: nothing listens there
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    p = shader_file(WAVES)
+    r = run("render", p, "-o", tmp_path / "%03d.png", "--frames", "3",
+            "--cluster", f"tcp://127.0.0.1:{port}")
+    assert r.exit_code == 1
+    assert r.output.strip().startswith(
+        f"error: cannot reach a Dask scheduler at tcp://127.0.0.1:{port}: Connection refused; "
+        "start one with `dask scheduler`")
+    assert "\n" not in r.output.strip()
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["shader.glsl"]
+
+
+def test_without_dask_the_error_names_the_extra(monkeypatch, shader_file, tmp_path):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    p = shader_file(WAVES)
+    for flag in (["--cluster", "tcp://127.0.0.1:8786"], ["--workers", "2"]):
+        r = run("render", p, "-o", tmp_path / "%03d.png", "--frames", "3", *flag)
+        assert r.exit_code == 1
+        assert r.output == (f"error: {flag[0]} needs Dask distributed, which is not installed: "
+                            "pip install 'shadertoy-cli[cluster]'\n")
+
+
+def test_workers_starts_and_stops_a_local_cluster(shader_file, tmp_path):
+    p = shader_file(WAVES)
+    before = started_since(set())
+    one, farm = tmp_path / "one", tmp_path / "farm"
+    one.mkdir()
+    farm.mkdir()
+    assert run("render", p, "-o", one / "%02d.png", "--size", "16x8", "--frames", "6"
+               ).exit_code == 0
+    r = run("render", p, "-o", farm / "%02d.png", "--size", "16x8", "--frames", "6",
+            "--workers", "2")
+    assert r.exit_code == 0, r.output
+    assert frames_in(farm) == frames_in(one)
+    assert all_gone(before), f"processes left running: {started_since(before)}"
