@@ -259,3 +259,26 @@ def test_workers_starts_and_stops_a_local_cluster(shader_file, tmp_path):
     assert r.exit_code == 0, r.output
     assert frames_in(farm) == frames_in(one)
     assert all_gone(before), f"processes left running: {started_since(before)}"
+
+
+def test_golden_check_on_the_cluster_reports_as_one_process(cluster, tmp_path, monkeypatch):
+    import shutil
+
+    shutil.copytree(Path(__file__).parent / "golden_fixtures" / "sphere", tmp_path / "sphere")
+    monkeypatch.chdir(tmp_path)  # relative paths, as a user gives them
+    monkeypatch.delenv("GITHUB_STEP_SUMMARY", raising=False)
+    one = run("golden", "check", "sphere", "-v")
+    farm = run("golden", "check", "sphere", "-v", "--cluster", cluster.scheduler_address)
+    assert one.exit_code == farm.exit_code == 0, farm.output
+    assert farm.stdout == one.stdout == ("ok       sphere t=0.5\nok       sphere t=1\n"
+                                         "ok       sphere-mouse frame 30\n")
+    shader = tmp_path / "sphere" / "sphere.glsl"
+    shader.write_text(shader.read_text().replace("#define RADIUS 1.0", "#define RADIUS 1.05"))
+    one = run("golden", "check", "sphere", "--results", "one")
+    farm = run("golden", "check", "sphere", "--results", "farm", "--cluster",
+               cluster.scheduler_address)
+    assert one.exit_code == farm.exit_code == 1
+    assert farm.stdout == one.stdout and len(farm.stdout.splitlines()) == 3
+    for name in sorted(p.name for p in (tmp_path / "one" / "sphere").iterdir()):
+        assert ((tmp_path / "farm" / "sphere" / name).read_bytes()
+                == (tmp_path / "one" / "sphere" / name).read_bytes()), name

@@ -37,8 +37,14 @@ def golden_group() -> None:
               help="Also write every render here, named like its reference, for review.")
 @_timeout
 @click.option("-v", "--verbose", is_flag=True, help="Also list the frames that pass.")
+@click.option("--cluster", metavar="ADDRESS",
+              help="Render the cases on a running Dask scheduler, e.g. tcp://HOST:8786 (needs "
+                   "the [cluster] extra; docs/scaling.md).")
+@click.option("--workers", type=click.IntRange(min=1),
+              help="Render the cases on a local Dask cluster of N worker processes.")
 def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
-          save_actual: Path | None, timeout: float, verbose: bool) -> None:
+          save_actual: Path | None, timeout: float, verbose: bool, cluster: str | None,
+          workers: int | None) -> None:
     """Render every case and compare it with its reference.
 
     Exit status: 0 when every frame passes, 1 on a mismatch, a missing or unreadable
@@ -52,8 +58,18 @@ def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
         else:
             click.echo(res.message)
 
-    report = golden.check(cases, results, save_actual=save_actual, timeout=timeout,
-                          on_result=show)
+    if cluster is not None and workers is not None:
+        raise click.UsageError("give --cluster (a running scheduler) or --workers (a local "
+                               "cluster), not both")
+    if cluster is None and workers is None:
+        report = golden.check(cases, results, save_actual=save_actual, timeout=timeout,
+                              on_result=show)
+    else:
+        from shadertoy_cli.farm.golden import cluster_cases
+
+        with cluster_cases(cluster, workers) as runner:
+            report = golden.check(cases, results, save_actual=save_actual, timeout=timeout,
+                                  on_result=show, runner=runner)
     for note in report.notes:
         click.echo(note, err=True)
     n, bad = len(report.results), len(report.failed)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import collections
 import uuid
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 import numpy as np
@@ -25,6 +26,7 @@ import numpy as np
 from shadertoy_cli.errors import ClusterError, ShadertoyError
 from shadertoy_cli.farm.plan import FarmPlan, RenderOptions, plan
 from shadertoy_cli.farm.tasks import ChunkResult, frames_of, render_chunk, state_of
+from shadertoy_cli.shader import load_path, locate
 
 if TYPE_CHECKING:
     from shadertoy_cli.render.job import RenderJob, ResolvedJob
@@ -112,13 +114,17 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
     from shadertoy_cli.farm.cluster import open_client
 
     rules.precheck(r.shader)  # the site's rules once, here, in the words of one machine
-    options = RenderOptions(r.spec.wants_float, job.zero_init, job.stand_in, job.timeout,
+    # a worker's working folder is its own: the shader's files (and the stand-in) by absolute
+    # path, which a worker on a shared file system finds as the client does
+    shader = load_path(locate(job.shader).resolve())
+    stand_in = str(Path(job.stand_in).resolve()) if job.stand_in else None
+    options = RenderOptions(r.spec.wants_float, job.zero_init, stand_in, job.timeout,
                             job.compile_timeout)
     segments = [(st.frame, st) for st in r.states if r.resume is None or st.frame > r.resume.frame]
     if r.resume is not None:
         segments.insert(0, (r.resume.frame, r.resume))
     with open_client(job.cluster, job.workers) as client:
-        farm_plan = plan(r.shader, r.size, r.frames, r.emit, options,
+        farm_plan = plan(shader, r.size, r.frames, r.emit, options,
                          workers=job.workers or worker_threads(client), chunk=job.chunk,
                          segments=segments, keep_last_state=final_state is not None)
         if farm_plan.note and note:

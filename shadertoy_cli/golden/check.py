@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
@@ -45,6 +45,24 @@ def current_renderer() -> dict[str, str]:
     from shadertoy_cli.render.api import gl_info
 
     return gl_info()
+
+
+class CaseRunner:
+    """Where cases are rendered: in this process (this class), or on a Dask cluster
+    (:class:`shadertoy_cli.farm.golden.ClusterCases`)."""
+
+    def renderer(self) -> dict[str, str]:
+        """GL vendor, renderer and version of the renders."""
+        return current_renderer()
+
+    def frames(self, cases: Sequence[Case],
+               timeout: float | None) -> Iterator[list[np.ndarray] | ShadertoyError]:
+        """For each case, in order: its frames, or the error that stopped its render."""
+        for case in cases:
+            try:
+                yield render_case(case, timeout)
+            except ShadertoyError as e:
+                yield e
 
 
 # --- check -----------------------------------------------------------------------------------
@@ -137,8 +155,10 @@ def renderer_notes(cases: Sequence[Case], gl: dict[str, str]) -> list[str]:
 
 def check(cases: Sequence[Case], results: Path | None = Path(DEFAULT_RESULTS), *,
           save_actual: Path | None = None, timeout: float | None = None,
-          on_result: Callable[[FrameResult], None] | None = None) -> CheckReport:
-    """Render every case and compare each frame with its reference.
+          on_result: Callable[[FrameResult], None] | None = None,
+          runner: CaseRunner | None = None) -> CheckReport:
+    """Render every case (through ``runner``: in this process by default) and compare each
+    frame with its reference.
 
     Failure images go under ``results`` (with a Markdown report there, also appended to
     ``$GITHUB_STEP_SUMMARY`` when set); every render also goes to ``save_actual`` when given,
@@ -146,12 +166,12 @@ def check(cases: Sequence[Case], results: Path | None = Path(DEFAULT_RESULTS), *
     for d in (results, save_actual):
         if d is not None:
             check_writable_dir(d)
-    gl = current_renderer()
+    runner = runner or CaseRunner()
+    gl = runner.renderer()
     report = CheckReport([], renderer_notes(cases, gl))
-    for case in cases:
-        try:
-            frames = render_case(case, timeout)
-        except ShadertoyError as e:
+    for case, frames in zip(cases, runner.frames(cases, timeout)):
+        if isinstance(frames, ShadertoyError):
+            e = frames
             text = str(e)
             first = text.splitlines()[0] if text else type(e).__name__
             for f in case.frames:
