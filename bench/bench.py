@@ -10,6 +10,9 @@
 3. Per-stage costs: context, compile, draw, readback, encode.
 4. The GIF encoder, chosen by measurement: speed, file size, and banding on a gradient.
 5. Lint (when bench/bench_lint.py is present): linting 100 shaders against glslangValidator alone.
+6. The render farm (bench/bench_farm.py, needs the [cluster] extra): 120 frames through a
+   one-worker Dask cluster against one process (the bar is 1.15x), two one-thread workers
+   against one two-thread worker, and the per-frame costs docs/scaling.md builds on.
 
 Prints a report; `--json PATH` also writes the numbers.
 """
@@ -286,7 +289,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", type=Path)
     ap.add_argument("--skip", action="append", default=[],
-                    help="overlap|ablation|startup|stages|gif|lint")
+                    help="overlap|ablation|startup|stages|gif|lint|farm")
     args = ap.parse_args()
     report: dict = {"cpu_count": os.cpu_count(),
                     "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "(default)")}
@@ -306,6 +309,10 @@ def main() -> int:
         from bench_lint import bench_lint
 
         report["lint"] = bench_lint()
+    if "farm" not in args.skip:
+        from bench_farm import bench_farm
+
+        report["farm"] = bench_farm()
     print(json.dumps(report, indent=2, default=float))
     ok = True
     if "overlap" in report:
@@ -327,6 +334,14 @@ def main() -> int:
         ok &= r["ratio"] <= 1.5
         print(f"lint 100 shaders: {r['ratio']:.2f}x glslangValidator alone "
               f"({'ok' if r['ratio'] <= 1.5 else 'OVER the 1.5x bar'})")
+    if "farm" in report:
+        r = report["farm"]
+        ok &= r["overhead_ratio"] <= 1.15 and r["identical_output"]
+        print(f"farm, {r['frames']} frames through --workers 1 (warm): {r['overhead_ratio']:.2f}x "
+              f"one process ({'ok' if r['overhead_ratio'] <= 1.15 else 'OVER the 1.15x bar'}); "
+              f"the whole command {r['command_ratio']:.2f}x (cluster start-up included); two "
+              "1-thread workers against one 2-thread worker: "
+              f"{r['two_workers_1_thread_vs_one_worker_2_threads']:.2f}x the time")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2, default=float))
     return 0 if ok else 1

@@ -16,6 +16,7 @@ rest of the tasks are cancelled.
 
 from __future__ import annotations
 
+import asyncio
 import collections
 import uuid
 from pathlib import Path
@@ -49,8 +50,7 @@ def _failure(exc: BaseException, what: str) -> ShadertoyError:
     if isinstance(exc, distributed.KilledWorker):
         return ClusterError(f"the Dask workers running {what} kept dying (a worker ran out of "
                             "memory or was killed); see the workers' logs")
-    if isinstance(exc, distributed.client.FutureCancelledError) or type(exc).__name__ in (
-            "CancelledError", "FutureCancelledError"):
+    if isinstance(exc, (distributed.client.FutureCancelledError, asyncio.CancelledError)):
         return ClusterError(f"the Dask cluster cancelled {what} (was it shut down?)")
     return ClusterError(f"{what} failed on the Dask cluster: {type(exc).__name__}: {exc}")
 
