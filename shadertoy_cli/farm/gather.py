@@ -127,6 +127,7 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
         farm_plan = plan(shader, r.size, r.frames, r.emit, options,
                          workers=job.workers or worker_threads(client), chunk=job.chunk,
                          segments=segments, keep_last_state=final_state is not None)
-        if farm_plan.note and note:
-            note(farm_plan.note)
+        text = farm_plan.note(r.shader.path)  # the shader as the user named it
+        if text and note:
+            note(text)
         yield from run_plan(client, farm_plan, final_state=final_state)

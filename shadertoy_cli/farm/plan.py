@@ -70,8 +70,18 @@ class Chunk:
 @dataclass(frozen=True)
 class FarmPlan:
     chunks: list[Chunk]
-    #: said to the user before the render (why a simulation runs in order), or None
-    note: str | None = None
+    #: a simulation with no segment states: one chain, nothing runs side by side
+    sequential: bool = False
+
+    def note(self, shader_path: str) -> str | None:
+        """What to tell the user before the render (why a simulation runs in order), or None."""
+        if not self.sequential:
+            return None
+        return format_message(
+            "has buffers, so each frame depends on the one before: its frames render in "
+            "order, one task at a time on one worker (give segment states with "
+            "--resume-state to render segments side by side; docs/scaling.md)",
+            shader_path, severity="note")
 
 
 def chunk_size(outputs: int, workers: int, asked: int | None = None) -> int:
@@ -120,11 +130,4 @@ def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
                                 keep_state=j < hi))
     if keep_last_state:
         chunks[-1] = replace(chunks[-1], keep_state=True)
-    note = None
-    if all(c.chained for c in chunks[1:]):  # one chain: nothing runs side by side
-        note = format_message(
-            "has buffers, so each frame depends on the one before: its frames render in "
-            "order, one task at a time on one worker (give segment states with "
-            "--resume-state to render segments side by side; docs/scaling.md)",
-            shader.path, severity="note")
-    return FarmPlan(chunks, note)
+    return FarmPlan(chunks, sequential=all(c.chained for c in chunks[1:]))
