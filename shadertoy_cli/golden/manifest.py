@@ -321,12 +321,12 @@ def collect(targets: Iterable[str]) -> list[GoldenManifest]:
         try:
             p = locate(target)
         except ShaderNotFound:
-            raise UsageError(f"{target}: no such manifest, folder or chapter") from None
+            raise UsageError("no such manifest, folder or chapter", path=target) from None
         if p.is_dir():
             found = discover(p)
             if not found:
-                raise UsageError(f"{target}: no {MANIFEST_NAME}, and no chapter folders "
-                                 "with a [golden] table in it")
+                raise UsageError(f"no {MANIFEST_NAME}, and no chapter folders with a [golden] "
+                                 "table in it", path=target)
             paths.extend(found)
         else:
             paths.append(p)
