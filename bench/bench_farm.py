@@ -3,7 +3,8 @@ out). docs/scaling.md reports and uses them.
 
 1. Overhead: 120 frames of the draw-heavy shader (shaders/marcher.glsl, 640x360, PNG sequence)
    through a one-worker local cluster against the single-process render, both warm (the
-   cluster already started, as `--cluster` finds it). The bar is 1.15x. The whole command with
+   cluster already started, as `--cluster` finds it), in interleaved runs: the median of the
+   runs' ratios, since other tenants' load drifts. The bar is 1.15x. The whole command with
    `--workers 1` (starting and stopping the cluster) is timed too.
 2. On this machine's two cores: two workers with one llvmpipe thread each
    (LP_NUM_THREADS=1) against one worker with two threads.
@@ -14,7 +15,7 @@ out). docs/scaling.md reports and uses them.
 from __future__ import annotations
 
 import logging
-import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -61,7 +62,7 @@ def _costs(address: str) -> dict:
     frames = timeline(count=16, fps=30.0)
     chunk = plan(shader, SIZE, frames, [True] * 16, RenderOptions(timeout=60.0,
                  compile_timeout=60.0), workers=1, chunk=16).chunks[0]
-    with distributed.Client(address, set_as_default=False) as client:
+    with distributed.Client(address, set_as_default=False, direct_to_workers=True) as client:
         best = None
         for rep in range(3):
             fut = client.submit(render_chunk, chunk, key=f"bench-costs-{rep}")
@@ -98,7 +99,7 @@ def _command(args: list[str]) -> float:
     return time.perf_counter() - t0
 
 
-def bench_farm(reps: int = 3) -> dict:
+def bench_farm(reps: int = 5) -> dict:
     import distributed  # noqa: F401  (the [cluster] extra)
 
     out: dict = {"frames": FRAMES, "size": f"{SIZE[0]}x{SIZE[1]}", "shader": SHADER.name}
@@ -118,22 +119,27 @@ def bench_farm(reps: int = 3) -> dict:
             runs["workers2"].append(_render(tmp / "w2", cluster=two.scheduler_address))
         same = all((tmp / "single" / p.name).read_bytes() == p.read_bytes()
                    for p in (tmp / "w2").glob("*.png"))
-        best = {k: min(v) for k, v in runs.items()}
+        # the median of each interleaved run's ratio: other tenants' load drifts between runs
+        def ratio(a: str, b: str) -> float:
+            return statistics.median(x / y for x, y in zip(runs[a], runs[b]))
+
         out.update({
-            "seconds": best, "runs_s": runs, "identical_output": same,
-            "overhead_ratio": best["workers1"] / best["single"],
-            "two_workers_1_thread_vs_one_worker_2_threads": best["workers2"] / best["workers1"],
+            "seconds": {k: min(v) for k, v in runs.items()}, "runs_s": runs,
+            "identical_output": same,
+            "overhead_ratio": ratio("workers1", "single"),
+            "two_workers_1_thread_vs_one_worker_2_threads": ratio("workers2", "workers1"),
             "costs": _costs(one.scheduler_address),
         })
         # the whole command: starting and stopping a local cluster included
         args = ["render", str(SHADER), "-o", str(tmp / "single" / "%04d.png"),
                 "--size", f"{SIZE[0]}x{SIZE[1]}", "--frames", str(FRAMES)]
-        cmd = {"single": [], "workers1": []}
-        for _ in range(2):
+        cmd: dict[str, list[float]] = {"single": [], "workers1": []}
+        for _ in range(3):
             cmd["single"].append(_command(args))
             cmd["workers1"].append(_command(args + ["--workers", "1"]))
-        out["command_s"] = {k: min(v) for k, v in cmd.items()}
-        out["command_ratio"] = out["command_s"]["workers1"] / out["command_s"]["single"]
+        out["command_s"] = cmd
+        out["command_ratio"] = statistics.median(
+            w / s for w, s in zip(cmd["workers1"], cmd["single"]))
     return out
 
 

@@ -312,3 +312,15 @@ def test_plans_cut_frames_into_chunks_and_simulations_into_chains():
     p = plan(life, (8, 8), frames, [n >= 7 for n in range(10)], RenderOptions(), workers=2,
              chunk=4, segments=[(6, s6)])
     assert [[f.frame for f in c.frames] for c in p.chunks] == [[6, 7, 8, 9]]
+
+
+def test_frames_arriving_unaligned_are_aligned_for_the_writers():
+    from shadertoy_cli.farm.gather import aligned
+
+    raw = np.zeros(4 * 8 * 4 + 1, np.uint8)
+    odd = raw[1:].view(np.float32).reshape(4, 2, 4)  # one byte off: not float-aligned
+    assert not odd.flags.aligned
+    fixed = aligned(odd)
+    assert fixed.flags.aligned and np.array_equal(fixed, odd)
+    ok = np.zeros((4, 2, 4), np.float32)
+    assert aligned(ok) is ok  # no copy when none is needed

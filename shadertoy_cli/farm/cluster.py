@@ -49,6 +49,17 @@ def local_env(workers: int) -> dict[str, str]:
     return {"LP_NUM_THREADS": str(max(1, (os.cpu_count() or 1) // workers))}
 
 
+def direct_to_workers() -> bool:
+    """Whether the client fetches frames from the workers themselves: yes, unless Dask's config
+    (``distributed.client.direct-to-workers``) says otherwise. Through the scheduler (Dask's own
+    default) every frame would cross the network twice and the scheduler would relay them all;
+    a client that cannot reach the workers sets ``DASK_DISTRIBUTED__CLIENT__DIRECT_TO_WORKERS=False``."""
+    import dask
+
+    configured = dask.config.get("distributed.client.direct-to-workers", None)
+    return True if configured is None else bool(configured)
+
+
 @contextlib.contextmanager
 def open_client(address: str | None = None, workers: int | None = None) -> Iterator[Any]:
     """A Dask client for ``address``, or for a local cluster of ``workers`` processes (one
@@ -57,7 +68,8 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
     if address is not None:
         check_reachable(address)
         try:
-            client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+            client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False,
+                                        direct_to_workers=direct_to_workers())
         except (OSError, TimeoutError) as e:
             raise ClusterError(f"cannot connect to the Dask scheduler at {address}: "
                                f"{e}") from None
@@ -69,7 +81,8 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
         n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
         dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL, env=local_env(n))
     try:
-        with distributed.Client(cluster, set_as_default=False) as client:
+        with distributed.Client(cluster, set_as_default=False,
+                                direct_to_workers=direct_to_workers()) as client:
             yield client
     finally:
         cluster.close()

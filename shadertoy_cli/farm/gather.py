@@ -36,6 +36,13 @@ if TYPE_CHECKING:
 WINDOW_PER_THREAD = 2
 
 
+def aligned(arr: np.ndarray) -> np.ndarray:
+    """``arr`` as the writers need it. Dask packs small buffers into one message, so a frame
+    can arrive at an address its dtype is not aligned to (image libraries refuse such a float
+    array); that one is copied."""
+    return arr if arr.flags.aligned and arr.flags.c_contiguous else np.require(arr, None, "CA")
+
+
 def worker_threads(client: Any) -> int:
     """Threads across the cluster's workers now (at least 1, for a cluster still starting)."""
     return max(1, sum(client.nthreads().values()))
@@ -97,7 +104,8 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
             if final_state is not None and res.state is not None and not pending \
                     and submitted == len(chunks):
                 final_state.append(res.state)
-            yield from res.frames
+            for arr in res.frames:
+                yield aligned(arr)
             del res
             window = WINDOW_PER_THREAD * worker_threads(client)
     finally:

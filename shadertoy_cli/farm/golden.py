@@ -11,7 +11,7 @@ from typing import Any, Iterator, Sequence
 import numpy as np
 
 from shadertoy_cli.errors import ShadertoyError
-from shadertoy_cli.farm.gather import _failure
+from shadertoy_cli.farm.gather import _failure, aligned
 from shadertoy_cli.farm.tasks import render_golden_case, worker_gl_info
 from shadertoy_cli.golden.check import CaseRunner
 from shadertoy_cli.golden.manifest import Case
@@ -46,7 +46,7 @@ class ClusterCases(CaseRunner):
         try:
             for case, fut in zip(cases, futures):
                 try:
-                    yield fut.result()
+                    yield [aligned(a) for a in fut.result()]
                 except ShadertoyError as e:  # the case's own failure: reported as one process
                     yield e
                 except Exception as e:
