@@ -9,7 +9,8 @@ out). docs/scaling.md reports and uses them.
 2. On this machine's two cores: two workers with one llvmpipe thread each
    (LP_NUM_THREADS=1) against one worker with two threads.
 3. Per-frame costs: the draw and readback in a worker, the transfer of a frame from a worker
-   to the client, the client's PNG and GIF encodes; and the bytes a frame is.
+   to the client (as pixels, and as the PNG file a worker encodes for a sequence), the PNG and
+   GIF encodes; and the bytes a frame is.
 """
 
 from __future__ import annotations
@@ -60,27 +61,35 @@ def _costs(address: str) -> dict:
 
     shader = load_shader(SHADER)
     frames = timeline(count=16, fps=30.0)
-    chunk = plan(shader, SIZE, frames, [True] * 16, RenderOptions(timeout=60.0,
-                 compile_timeout=60.0), workers=1, chunk=16).chunks[0]
-    with distributed.Client(address, set_as_default=False, direct_to_workers=True) as client:
+    opts = RenderOptions(timeout=60.0, compile_timeout=60.0)
+    raw = plan(shader, SIZE, frames, [True] * 16, opts, workers=1, chunk=16).chunks[0]
+    png = plan(shader, SIZE, frames, [True] * 16, opts, workers=1, chunk=16,
+               encode=".png").chunks[0]
+
+    def transfer(client, chunk, name: str):
         best = None
         for rep in range(3):
-            fut = client.submit(render_chunk, chunk, key=f"bench-costs-{rep}")
+            fut = client.submit(render_chunk, chunk, key=f"bench-{name}-{rep}")
             while not fut.done():  # rendered and held by the worker: what follows is transfer
                 time.sleep(0.01)
             t0 = time.perf_counter()
             res = fut.result()
-            transfer = (time.perf_counter() - t0) / 16
+            dt = (time.perf_counter() - t0) / 16
             del fut
-            if best is None or transfer < best[0]:
-                best = (transfer, res)
-    transfer, res = best
+            if best is None or dt < best[0]:
+                best = (dt, res)
+        return best
+
+    with distributed.Client(address, set_as_default=False, direct_to_workers=True) as client:
+        transfer_png, encoded = transfer(client, png, "png")
+        transfer_raw, res = transfer(client, raw, "raw")
+    transfer = transfer_raw
     arrs = res.frames
     with tempfile.TemporaryDirectory() as d:
         t0 = time.perf_counter()
         for i, a in enumerate(arrs):
             output.write_still(f"{d}/{i}.png", a, fast=True)
-        png = (time.perf_counter() - t0) / len(arrs)
+        png_s = (time.perf_counter() - t0) / len(arrs)
     t0 = time.perf_counter()
     for a in arrs:
         output.gif_frame_bytes(output.quantize_frame(a), delay_ms=30)
@@ -88,7 +97,9 @@ def _costs(address: str) -> dict:
     s = res.stats
     return {"draw_ms": 1000 * s.draw_s / 16, "readback_ms": 1000 * s.readback_s / 16,
             "compile_ms": 1000 * s.compile_s,
-            "transfer_ms": 1000 * transfer, "png_encode_ms": 1000 * png,
+            "transfer_ms": 1000 * transfer, "png_encode_ms": 1000 * png_s,
+            "transfer_png_ms": 1000 * transfer_png,
+            "png_bytes_per_frame": sum(len(b) for b in encoded.frames) / len(encoded.frames),
             "gif_encode_ms": 1000 * gif, "bytes_per_frame": int(np.asarray(arrs[0]).nbytes)}
 
 

@@ -27,6 +27,7 @@ import numpy as np
 from shadertoy_cli.errors import ClusterError, ShadertoyError
 from shadertoy_cli.farm.plan import FarmPlan, RenderOptions, plan
 from shadertoy_cli.farm.tasks import ChunkResult, frames_of, render_chunk, state_of
+from shadertoy_cli.media.output import SequenceWriter, atomic_path, sequence_path
 from shadertoy_cli.shader import load_path, locate
 
 if TYPE_CHECKING:
@@ -105,7 +106,7 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
                     and submitted == len(chunks):
                 final_state.append(res.state)
             for arr in res.frames:
-                yield aligned(arr)
+                yield arr if isinstance(arr, bytes) else aligned(arr)
             del res
             window = WINDOW_PER_THREAD * worker_threads(client)
     finally:
@@ -114,10 +115,26 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
             client.cancel(left)
 
 
+class EncodedSequenceWriter(SequenceWriter):
+    """A sequence whose frames come already encoded (the bytes of each file, from
+    :attr:`~shadertoy_cli.farm.plan.Chunk.encode`): each is written atomically, numbered as
+    :class:`SequenceWriter` numbers them."""
+
+    def _encode(self, data: bytes) -> None:  # type: ignore[override]
+        path = sequence_path(self.pattern, self.first + len(self.written))
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as f:
+                f.write(data)
+        self.written.append(path)
+
+
 def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = None,
-                note: Callable[[str], None] | None = None) -> Iterator[np.ndarray]:
+                note: Callable[[str], None] | None = None,
+                encode: str | None = None) -> Iterator[Any]:
     """The frames of a resolved render, drawn on the cluster ``job`` names (``--cluster``) or on
-    a local one it starts (``--workers``), in order."""
+    a local one it starts (``--workers``), in order: arrays, or with ``encode`` (".png",
+    ".exr") each frame's file as bytes, encoded by the workers, for
+    :class:`EncodedSequenceWriter`."""
     from shadertoy_cli.checks import rules
     from shadertoy_cli.farm.cluster import open_client
 
@@ -134,7 +151,8 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
     with open_client(job.cluster, job.workers) as client:
         farm_plan = plan(shader, r.size, r.frames, r.emit, options,
                          workers=job.workers or worker_threads(client), chunk=job.chunk,
-                         segments=segments, keep_last_state=final_state is not None)
+                         segments=segments, keep_last_state=final_state is not None,
+                         encode=encode)
         text = farm_plan.note(r.shader.path)  # the shader as the user named it
         if text and note:
             note(text)

@@ -54,6 +54,9 @@ class Chunk:
     state: Any = None
     #: hand the end state back (for the next chunk of a chain, or ``--save-state``)
     keep_state: bool = False
+    #: encode each frame in the worker as a file of this extension (".png", ".exr") and send
+    #: the file's bytes: a sequence's frames, which the client then only writes
+    encode: str | None = None
 
     @property
     def label(self) -> str:
@@ -95,18 +98,19 @@ def chunk_size(outputs: int, workers: int, asked: int | None = None) -> int:
 def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
          emit: Sequence[bool], options: RenderOptions, *, workers: int,
          chunk: int | None = None, segments: Sequence[tuple[int, Any]] = (),
-         keep_last_state: bool = False) -> FarmPlan:
+         keep_last_state: bool = False, encode: str | None = None) -> FarmPlan:
     """Cut ``frames`` (as :func:`shadertoy_cli.render.job.resolve` planned them: with history
     from frame 0 for a simulation) into tasks.
 
     ``segments`` are ``(frame, state)`` pairs: a simulation's frames from ``frame`` on may
     start from ``state`` instead of from the frames before. ``keep_last_state`` asks the last
-    chunk for its end state (``--save-state``)."""
+    chunk for its end state (``--save-state``); ``encode`` has the workers encode each frame
+    as a file of that extension (:attr:`Chunk.encode`)."""
     frames, emit = list(frames), list(emit)
     n = chunk_size(sum(emit), workers, chunk)
     if not needs_history(shader):
-        chunks = [Chunk(shader, size, tuple(frames[i:i + n]), tuple(emit[i:i + n]), options)
-                  for i in range(0, len(frames), n)]
+        chunks = [Chunk(shader, size, tuple(frames[i:i + n]), tuple(emit[i:i + n]), options,
+                        encode=encode) for i in range(0, len(frames), n)]
         return FarmPlan(chunks)
     starts = sorted(segments, key=lambda s: s[0])
     # each segment: its first position in frames, and the state it starts from
@@ -127,7 +131,7 @@ def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
             j = min(i + n, hi)
             chunks.append(Chunk(shader, size, tuple(frames[i:j]), tuple(emit[i:j]), options,
                                 chained=i > lo, state=state if i == lo else None,
-                                keep_state=j < hi))
+                                keep_state=j < hi, encode=encode))
     if keep_last_state:
         chunks[-1] = replace(chunks[-1], keep_state=True)
     return FarmPlan(chunks, sequential=all(c.chained for c in chunks[1:]))

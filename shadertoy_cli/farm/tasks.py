@@ -11,8 +11,10 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import socket
+import tempfile
 import threading
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,8 +26,9 @@ _GL_LOCK = threading.Lock()
 
 @dataclass(frozen=True)
 class ChunkResult:
-    #: the frames flagged in the chunk's ``emit``, in order
-    frames: list[np.ndarray] = field(repr=False)
+    #: the frames flagged in the chunk's ``emit``, in order: arrays, or with ``Chunk.encode``
+    #: the bytes of each frame's file
+    frames: list[Any] = field(repr=False)
     #: the buffers after the chunk's last frame (when asked for)
     state: Any = None
     #: the render API's RenderStats of the chunk
@@ -57,14 +60,27 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
     final: list | None = [] if chunk.keep_state else None
     stats: list = []
     o = chunk.options
-    with _GL_LOCK:
-        frames = list(iter_frames(
+    with _GL_LOCK, tempfile.TemporaryDirectory(prefix="shadertoy-farm-") as tmp:
+        drawn = iter_frames(
             chunk.shader, chunk.size, list(chunk.frames), emit=list(chunk.emit),
             float_output=o.float_output, zero_init=o.zero_init, stand_in=o.stand_in,
             timeout=o.timeout, compile_timeout=o.compile_timeout, cube_size=o.cube_size,
-            resume=start, final_state=final, stats=stats))
+            resume=start, final_state=final, stats=stats)
+        if chunk.encode:  # each frame encoded while the GL worker draws the next
+            frames = [_encoded(arr, Path(tmp) / f"frame{chunk.encode}") for arr in drawn]
+        else:
+            frames = list(drawn)
     return ChunkResult(frames, final[0] if final else None, stats[0] if stats else None,
                        f"{socket.gethostname()}:{os.getpid()}")
+
+
+def _encoded(arr: np.ndarray, path: Path) -> bytes:
+    """``arr`` as the bytes of the file a sequence writes for it: the same writer with the same
+    settings as :class:`shadertoy_cli.media.output.SequenceWriter`, so the same bytes."""
+    from shadertoy_cli.media.output import write_still
+
+    write_still(path, arr, fast=True)
+    return path.read_bytes()
 
 
 def frames_of(result: ChunkResult) -> ChunkResult:

@@ -199,17 +199,21 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                         samples)
         return [spec.target]
     final: list[SimState] | None = [] if job.save_state else None
+    sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
     if job.farmed:
-        from shadertoy_cli.farm.gather import farm_frames
+        from shadertoy_cli.farm.gather import EncodedSequenceWriter, farm_frames
 
-        frames_iter = farm_frames(job, r, final_state=final, note=note)
+        # a sequence's frames are encoded by the workers: the client only writes the files
+        encode = spec.ext if spec.kind == "sequence" else None
+        frames_iter = farm_frames(job, r, final_state=final, note=note, encode=encode)
+        sequence_writer = EncodedSequenceWriter
     else:
         frames_iter = iter_frames(r.shader, r.size, r.frames, float_output=spec.wants_float,
                                   zero_init=job.zero_init, timeout=job.timeout,
                                   compile_timeout=job.compile_timeout, emit=r.emit,
                                   stand_in=job.stand_in, resume=r.resume, final_state=final)
     with contextlib.closing(frames_iter):  # a farm's cluster closes with it
-        written = _write_frames(r, frames_iter, progress, stdout)
+        written = _write_frames(r, frames_iter, progress, stdout, sequence_writer)
     if job.save_state and final:
         save_state(job.save_state, final[0])
         written.append(job.save_state)
@@ -217,15 +221,16 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
 
 
 def _write_frames(r: ResolvedJob, frames_iter: Iterator[Any],
-                  progress: Callable[[int, int], None] | None,
-                  stdout: BinaryIO | None) -> list[str]:
+                  progress: Callable[[int, int], None] | None, stdout: BinaryIO | None,
+                  sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
+                  ) -> list[str]:
     spec = r.spec
     total = sum(r.emit)
     written: list[str] = []
     if spec.kind in ("gif", "sequence"):
         # a sequence is numbered by global frame, so shards and ranges never overwrite each other
         writer = (output.GifWriter(spec.target, r.fps) if spec.kind == "gif"
-                  else output.SequenceWriter(spec.target, first=r.outputs[0].frame))
+                  else sequence_writer(spec.target, first=r.outputs[0].frame))
         with writer:  # each frame is encoded while the next is drawn
             for i, arr in enumerate(frames_iter, 1):
                 writer.add(arr)
