@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from shadertoy_cli.farm.plan import Chunk
+from shadertoy_cli.media.output import FrameWriter, write_still
 
 _GL_LOCK = threading.Lock()
 
@@ -67,20 +68,30 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
             timeout=o.timeout, compile_timeout=o.compile_timeout, cube_size=o.cube_size,
             resume=start, final_state=final, stats=stats)
         if chunk.encode:  # each frame encoded while the GL worker draws the next
-            frames = [_encoded(arr, Path(tmp) / f"frame{chunk.encode}") for arr in drawn]
+            with _FileBytes(Path(tmp) / f"frame{chunk.encode}") as encoder:
+                for arr in drawn:
+                    encoder.add(arr)
+            frames = encoder.files
         else:
             frames = list(drawn)
     return ChunkResult(frames, final[0] if final else None, stats[0] if stats else None,
                        f"{socket.gethostname()}:{os.getpid()}")
 
 
-def _encoded(arr: np.ndarray, path: Path) -> bytes:
-    """``arr`` as the bytes of the file a sequence writes for it: the same writer with the same
-    settings as :class:`shadertoy_cli.media.output.SequenceWriter`, so the same bytes."""
-    from shadertoy_cli.media.output import write_still
+class _FileBytes(FrameWriter):
+    """Each frame as the bytes of the file a sequence writes for it: the same writer with the
+    same settings as :class:`~shadertoy_cli.media.output.SequenceWriter` (so the same bytes),
+    and, as there, on a thread of lower priority that fills the time the draw leaves instead of
+    preempting llvmpipe's rasterizer threads (docs/bench.md)."""
 
-    write_still(path, arr, fast=True)
-    return path.read_bytes()
+    def __init__(self, path: Path):
+        self.path = path
+        self.files: list[bytes] = []
+        super().__init__()
+
+    def _encode(self, arr: np.ndarray) -> None:
+        write_still(self.path, arr, fast=True)
+        self.files.append(self.path.read_bytes())
 
 
 def frames_of(result: ChunkResult) -> ChunkResult:
