@@ -45,7 +45,7 @@ def frames_in(folder: Path) -> dict[str, bytes]:
 def started_since(before: set[int]) -> set[int]:
     """Processes below this one that were not there before, less those that live as long as
     this process: Python's resource tracker, and this process's own GL worker."""
-    from shadertoy_cli.render import api
+    from shadertoy_cli.render import worker as api
 
     own = api._shared.proc.pid if api._shared is not None else None
     return {p.pid for p in psutil.Process().children(recursive=True)
@@ -158,7 +158,7 @@ def test_a_simulation_runs_as_a_chain_and_segments_side_by_side(cluster, shader,
 def _gl_workers(client) -> dict[str, int]:
     """Each Dask worker's GL worker process id (0 while it has none)."""
     def gl_pid() -> int:
-        from shadertoy_cli.render import api
+        from shadertoy_cli.render import worker as api
 
         return api._shared.proc.pid if api._shared is not None else 0
 

@@ -1,9 +1,10 @@
 """The command line: parses options, calls the core, turns its errors into one clear line.
 
 Nothing here renders, assembles or compares by itself: each command module is a thin layer
-over the core package it names (``render``, ``lint``, ``golden``, ``site``, ``chapters``).
-A command's module is imported only when that command runs (or for ``--help``), so
-``shadertoy render`` does not pay for lint's or golden's imports.
+over the core package it names (``render``, ``lint``, ``golden``, ``site``, ``chapters``,
+``preview`` for the preview and watch commands). A command's module is imported only when
+that command runs (or for ``--help``), so ``shadertoy render`` does not pay for lint's,
+golden's or the preview server's imports.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ COMMANDS = {
     "export": "shadertoy_cli.cli.site:export_cmd",
     "chapters": "shadertoy_cli.cli.chapters:chapters",
     "info": "shadertoy_cli.cli.render:info",
+    "preview": "shadertoy_cli.cli.preview:preview",
+    "watch": "shadertoy_cli.cli.preview:watch",
 }
 
 
@@ -49,4 +52,7 @@ def cli() -> None:
 
 
 def main() -> None:
-    cli(prog_name="shadertoy")
+    from shadertoy_cli.cli.signals import exit_on_signals
+
+    with exit_on_signals():
+        cli(prog_name="shadertoy")

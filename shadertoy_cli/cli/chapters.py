@@ -14,9 +14,9 @@ from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group, SizeType
 def chapters(ctx: click.Context) -> None:
     """List the tutorial chapters (number, slug, title)."""
     if ctx.invoked_subcommand is None:
-        from shadertoy_cli.chapters import list_chapters
+        from shadertoy_cli.chapters import require_chapters
 
-        for ch in list_chapters():
+        for ch in require_chapters():
             click.echo(f"{ch.number}  {ch.slug:<20} {ch.title}")
 
 
@@ -40,4 +40,4 @@ def chapters_sheet(output: str, size: tuple[int, int], columns: int) -> None:
     """Render a contact sheet: every chapter's still in a labelled grid, as one PNG."""
     from shadertoy_cli import gallery
 
-    click.echo(gallery.contact_sheet(output, size=size, columns=columns), err=True)
+    click.echo(gallery.contact_sheet(output, size=size, columns=columns))

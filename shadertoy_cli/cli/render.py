@@ -56,6 +56,11 @@ from shadertoy_cli.frame import DEFAULT_DATE
                    "music, video).")
 @click.option("--no-zero-init", is_flag=True,
               help="Leave uninitialised variables alone (WebGL zeroes them; for comparison).")
+@click.option("--media", "media_dir", metavar="DIR",
+              help="For a SHADER.json: the folder of its media files (as `shadertoy import "
+                   "--media`).")
+@click.option("--id", "shader_id", metavar="ID",
+              help="For a SHADER.json holding several shaders: which one to render.")
 @click.option("--save-state", metavar="FILE",
               help="After the last frame, write the simulation's state (every buffer, Cube A, "
                    "the frame number) to FILE, for --resume-state (docs/scaling.md).")
@@ -75,12 +80,20 @@ from shadertoy_cli.frame import DEFAULT_DATE
                    "worker, at most 16 frames each).")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
-           nframes: int | tuple[int, int] | None, shard: tuple[int, int] | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
-           stand_in: str | None, no_zero_init: bool, save_state: str | None,
-           resume_state: tuple[str, ...], cluster: str | None, workers: int | None,
-           chunk: int | None) -> None:
-    """Render SHADER (a .glsl file, a shader folder or a chapter) to an image or animation."""
+           nframes: int | tuple[int, int] | None, shard: tuple[int, int] | None, mouse: Any,
+           date: Any, timeout: float, compile_timeout: float, stand_in: str | None,
+           no_zero_init: bool, media_dir: str | None, shader_id: str | None,
+           save_state: str | None, resume_state: tuple[str, ...], cluster: str | None,
+           workers: int | None, chunk: int | None) -> None:
+    """Render SHADER to an image, an animation, a frame sequence or sound.
+
+    SHADER is a .glsl file, a shader folder, a chapter (number or slug) or the site's JSON
+    (SHADER.json, imported into a temporary folder for the render). Missing folders of the
+    output are made when its first file is written. The files written are listed on stdout,
+    one a line (nothing else goes there; with -o - only the frames do).
+    """
     from shadertoy_cli.render import job as jobs
+    from shadertoy_cli.render.api import warm_up
 
     if time_ is not None and frame is not None:
         raise click.UsageError("give --time or --frame, not both")
@@ -91,13 +104,15 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
                                "cluster), not both")
     if chunk is not None and cluster is None and workers is None:
         raise click.UsageError("--chunk sizes the tasks of --cluster/--workers")
+    if cluster is None and workers is None:
+        warm_up()  # every output draws with GL: make the context while the shader loads
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
         start=start, duration=duration,
         frames=nframes if isinstance(nframes, int) else None,
         frame_range=nframes if isinstance(nframes, tuple) else None, shard=shard,
-        mouse=mouse, date=date,
-        timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init, stand_in=stand_in,
+        mouse=mouse, date=date, timeout=timeout, compile_timeout=compile_timeout,
+        zero_init=not no_zero_init, stand_in=stand_in, media=media_dir, shader_id=shader_id,
         save_state=save_state, resume_state=resume_state, cluster=cluster, workers=workers,
         chunk=chunk,
     )
@@ -117,8 +132,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
 
     written = jobs.run_render(job, progress=progress, stdout=sys.stdout.buffer,
                               note=lambda text: click.echo(text, err=True))
-    for path in written:
-        click.echo(path, err=True)
+    for path in written:  # on stdout, so they can be piped (empty for -o -)
+        click.echo(path)
 
 
 # --- info -----------------------------------------------------------------------------------

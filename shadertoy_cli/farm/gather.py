@@ -28,7 +28,7 @@ from shadertoy_cli.errors import ClusterError, ShadertoyError
 from shadertoy_cli.farm.plan import FarmPlan, RenderOptions, plan
 from shadertoy_cli.farm.tasks import ChunkResult, frames_of, render_chunk, state_of
 from shadertoy_cli.media.output import SequenceWriter, atomic_path, sequence_path
-from shadertoy_cli.shader import load_path, locate
+from shadertoy_cli.shader import Shader, load_path, locate
 
 if TYPE_CHECKING:
     from shadertoy_cli.render.job import RenderJob, ResolvedJob
@@ -41,7 +41,7 @@ def aligned(arr: np.ndarray) -> np.ndarray:
     """``arr`` as the writers need it. Dask packs small buffers into one message, so a frame
     can arrive at an address its dtype is not aligned to (image libraries refuse such a float
     array); that one is copied."""
-    return arr if arr.flags.aligned and arr.flags.c_contiguous else np.require(arr, None, "CA")
+    return arr if arr.flags.aligned and arr.flags.c_contiguous else np.require(arr, None, ["C", "A"])
 
 
 def worker_threads(client: Any) -> int:
@@ -64,7 +64,7 @@ def _failure(exc: BaseException, what: str) -> ShadertoyError:
 
 
 def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = None,
-             stats: list | None = None) -> Iterator[np.ndarray]:
+             stats: list | None = None) -> Iterator[Any]:
     """Run ``farm_plan`` on ``client``'s cluster; yields every emitted frame in order.
 
     ``final_state`` receives the last chunk's end state when it kept one; ``stats`` each
@@ -141,7 +141,8 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
     rules.precheck(r.shader)  # the site's rules once, here, in the words of one machine
     # a worker's working folder is its own: the shader's files (and the stand-in) by absolute
     # path, which a worker on a shared file system finds as the client does
-    shader = load_path(locate(job.shader).resolve())
+    shader = (job.shader if isinstance(job.shader, Shader)  # the site's JSON, imported
+              else load_path(locate(job.shader).resolve()))
     stand_in = str(Path(job.stand_in).resolve()) if job.stand_in else None
     options = RenderOptions(r.spec.wants_float, job.zero_init, stand_in, job.timeout,
                             job.compile_timeout)

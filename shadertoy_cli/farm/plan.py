@@ -17,7 +17,7 @@ from typing import Any, Sequence
 from shadertoy_cli.errors import format_message
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import CUBE_SIZE
-from shadertoy_cli.render.api import needs_history
+from shadertoy_cli.render.plan import needs_history
 from shadertoy_cli.shader import Shader
 
 #: At most this many frames per task by default: enough to amortise a task's compile (about
@@ -109,9 +109,8 @@ def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
     frames, emit = list(frames), list(emit)
     n = chunk_size(sum(emit), workers, chunk)
     if not needs_history(shader):
-        chunks = [Chunk(shader, size, tuple(frames[i:i + n]), tuple(emit[i:i + n]), options,
-                        encode=encode) for i in range(0, len(frames), n)]
-        return FarmPlan(chunks)
+        return FarmPlan([Chunk(shader, size, tuple(frames[i:i + n]), tuple(emit[i:i + n]),
+                               options, encode=encode) for i in range(0, len(frames), n)])
     starts = sorted(segments, key=lambda s: s[0])
     # each segment: its first position in frames, and the state it starts from
     bounds: list[tuple[int, Any]] = []

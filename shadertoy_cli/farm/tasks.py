@@ -67,8 +67,10 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
             float_output=o.float_output, zero_init=o.zero_init, stand_in=o.stand_in,
             timeout=o.timeout, compile_timeout=o.compile_timeout, cube_size=o.cube_size,
             resume=start, final_state=final, stats=stats)
+        frames: list[Any]
         if chunk.encode:  # each frame encoded while the GL worker draws the next
-            with _FileBytes(Path(tmp) / f"frame{chunk.encode}") as encoder:
+            encoder = _FileBytes(Path(tmp) / f"frame{chunk.encode}")
+            with encoder:
                 for arr in drawn:
                     encoder.add(arr)
             frames = encoder.files

@@ -6,23 +6,19 @@ through a callback.
 
 from __future__ import annotations
 
-import contextlib
 import datetime as dt
-import shutil
-import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, BinaryIO, Callable, Iterator
 
 from shadertoy_cli import __version__
-
 from shadertoy_cli.media import output
-
 from shadertoy_cli.media import wav as sound
-from shadertoy_cli.errors import UsageError
+from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
                                  frame_span, shard_bounds, single_frame, timeline)
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, iter_frames,
-                                     needs_history, plan_frames, render_sound_blocks)
+                                      render_sound_blocks)
+from shadertoy_cli.render.plan import needs_history, plan_frames
 from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
                                         save_state)
 from shadertoy_cli.shader import Shader, load_shader
@@ -35,7 +31,8 @@ MAX_GIF_FPS = 50.0
 
 @dataclass(frozen=True)
 class RenderJob:
-    shader: str
+    #: a .glsl file, a shader folder, a chapter, the site's JSON (x.json), or a loaded Shader
+    shader: str | Shader
     output: str
     size: tuple[int, int] | None = None
     time: float | None = None
@@ -55,6 +52,9 @@ class RenderJob:
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
+    #: for the site's JSON: the folder of its media files, and which shader of a list
+    media: str | None = None
+    shader_id: str | None = None
     #: write the simulation's state (every buffer) here after the last frame
     save_state: str | None = None
     #: continue from these saved states: one run starts from the latest at or before its first
@@ -95,7 +95,7 @@ class ResolvedJob:
 def resolve(job: RenderJob) -> ResolvedJob:
     """Fill in defaults (from the folder's chapter.toml, when it has one) and check the options
     fit."""
-    shader = load_shader(job.shader)
+    shader = job.shader if isinstance(job.shader, Shader) else load_shader(job.shader)
     chapter = shader.chapter  # however the folder was named: number, slug or path
     animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None
                                              or job.frame_range is not None)
@@ -187,7 +187,17 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                stdout: BinaryIO | None = None,
                note: Callable[[str], None] | None = None) -> list[str]:
     """Render ``job``; returns the paths written (empty for stdout). ``note`` receives what the
-    user should know before a long render (how a farm splits it)."""
+    user should know before a long render (how a farm splits it).
+
+    The site's JSON is imported into a temporary folder for the time of the render."""
+    if isinstance(job.shader, str) and job.shader.lower().endswith(".json"):
+        from shadertoy_cli.site.json_shader import open_site_json  # only for JSON: 20 ms
+
+        with open_site_json(job.shader, media_dir=job.media, shader_id=job.shader_id) as found:
+            return run_render(replace(job, shader=found[0], media=None, shader_id=None),
+                              progress=progress, stdout=stdout, note=note)
+    if job.media is not None or job.shader_id is not None:
+        raise UsageError("--media and --id are for the site's JSON (a SHADER ending in .json)")
     r = resolve(job)
     spec = r.spec
     output.check_target(spec)
@@ -195,7 +205,8 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
         output.check_writable(job.save_state)
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
-        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout),
+        sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
+                                            compile_timeout=job.compile_timeout),
                         samples)
         return [spec.target]
     final: list[SimState] | None = [] if job.save_state else None
@@ -212,8 +223,12 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                                   zero_init=job.zero_init, timeout=job.timeout,
                                   compile_timeout=job.compile_timeout, emit=r.emit,
                                   stand_in=job.stand_in, resume=r.resume, final_state=final)
-    with contextlib.closing(frames_iter):  # a farm's cluster closes with it
+    try:
         written = _write_frames(r, frames_iter, progress, stdout, sequence_writer)
+    finally:  # a generator stopped early closes now: a farm's cluster with it
+        close = getattr(frames_iter, "close", None)
+        if close is not None:
+            close()
     if job.save_state and final:
         save_state(job.save_state, final[0])
         written.append(job.save_state)
@@ -267,28 +282,22 @@ def environment_info() -> dict[str, str]:
                      "GL version": gl["GL_VERSION"]})
     except Exception as e:  # report, do not fail: info is what you run when things are broken
         info["GL"] = f"unavailable: {str(e).splitlines()[0]}"
-    exe = shutil.which("glslangValidator")
-    if exe:
-        try:
-            out = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=10)
-            first = out.stdout.splitlines()[0] if out.stdout else "unknown"
-            info["glslangValidator"] = first.split(":", 1)[-1].strip() + f" ({exe})"
-        except (OSError, subprocess.SubprocessError) as e:
-            info["glslangValidator"] = f"unusable: {e}"
-    else:
-        info["glslangValidator"] = "not found (apt-get install glslang-tools)"
+    from shadertoy_cli.lint import glslang
+
+    try:  # the one lint would use, and where it was found
+        info["glslangValidator"] = glslang.find_validator().describe()
+    except ShadertoyError as e:
+        info["glslangValidator"] = f"unavailable: {e.message}"
     try:
         import OpenImageIO as oiio
 
         info["OpenImageIO"] = oiio.__version__
     except ImportError:
         info["OpenImageIO"] = "not installed"
-    import moderngl
-    import numpy
+    from importlib.metadata import version
 
-    info["moderngl"] = moderngl.__version__
-    info["numpy"] = numpy.__version__
-    import PIL
+    info["moderngl"] = version("moderngl")
+    info["numpy"] = version("numpy")
 
-    info["Pillow"] = PIL.__version__
+    info["Pillow"] = version("pillow")
     return info

@@ -27,7 +27,7 @@ import json
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -102,7 +102,7 @@ def save_state(path: str | Path, state: SimState) -> None:
     arrays["meta"] = np.frombuffer(json.dumps(meta, indent=1).encode(), np.uint8)
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:  # a file object: np.savez would add ".npz" to a name
-            np.savez_compressed(f, **arrays)
+            np.savez_compressed(f, **cast(dict[str, Any], arrays))
 
 
 def load_state(path: str | Path) -> SimState:

@@ -8,6 +8,10 @@
 (b) zero: size-coded shaders that read uninitialised locals, ours with zero_init=True and
     zero_init=False against WebGL2.
 (d) probes: every probe WebGL2 compiles, rendered here too at 64x36 and compared.
+(e) passes: every shader folder under shaders/ and tools/webgl/multipass/ (probes of the site's
+    pass semantics), frames 1, 10, 60, against the site's player in WebGL2 (player.js): PSNR
+    per frame (tools/webgl/passes.py).
+(f) sound: the same folders' Sound pass, our WAV export against the site's, sample by sample.
 (c) lint: every entry of tests/lint_corpus/{good,broken} and tools/webgl/probes, each pass
     assembled as lint assembles it, compiled (and linked) in WebGL2; the verdict and the first
     error's (file, line), mapped with ``Assembled.locate``, against `shadertoy lint --format json`.
@@ -21,6 +25,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import math
 import os
 import re
 import subprocess
@@ -36,6 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(ROOT))
 
 from browser import WebGL, uniforms_js  # noqa: E402
+import passes  # noqa: E402
 
 from shadertoy_cli.lint import engine as lint  # noqa: E402
 from shadertoy_cli.chapters import list_chapters  # noqa: E402
@@ -88,6 +94,7 @@ class Cmp:
     at_edge: float = 0.0
     note: str = ""
     ok: bool = True
+    psnr: float = math.inf
 
 
 EDGE = 48
@@ -122,11 +129,27 @@ def save_side_by_side(path: Path, ours: np.ndarray, webgl: np.ndarray) -> None:
     Image.fromarray(img[..., :3]).save(path)
 
 
+def site_source(asm: Assembled) -> str:
+    """The assembled source as the site would send it: the user's file with its own line
+    endings (read_source and assemble make CR and CRLF into LF; ANGLE must see the original
+    to show that it counts lines the same way)."""
+    seg = asm.segments[-1]
+    p = Path(seg.path)
+    if not p.is_file():
+        return asm.source
+    raw = p.read_bytes().decode("utf-8")
+    if "\r" not in raw:
+        return asm.source
+    lines = asm.source.split("\n")
+    head = "\n".join(lines[:seg.first_line - 1]) + "\n"
+    return head + raw + ("" if raw.endswith(("\n", "\r")) else "\n")
+
+
 def webgl_render(wg: WebGL, shader: Shader, size: tuple[int, int], inputs: FrameInputs):
     w, h = size
     asm = assemble(shader.image, shader.common, zero_init=False)  # ANGLE zero-inits by itself
     t0 = time.perf_counter()
-    r = wg.run(asm.source, w, h, uniforms_js(inputs, w, h, PassKind.IMAGE), timeout=300)
+    r = wg.run(site_source(asm), w, h, uniforms_js(inputs, w, h, PassKind.IMAGE), timeout=300)
     ms = (time.perf_counter() - t0) * 1000
     if not (r.compile_ok and r.link_ok) or r.pixels is None:
         raise RuntimeError(f"WebGL2 failed: {r.compile_log or r.link_log or r.gl_error}")
@@ -145,7 +168,8 @@ def compare_one(wg: WebGL, name: str, shader: Shader, t: float | FrameInputs,
     theirs, ms_webgl = webgl_render(wg, shader, size, inputs)
     mx, rmse, bad, at_edge = metrics(ours, theirs)
     save_side_by_side(out / f"{name}{tag}.png", ours, theirs)
-    return Cmp(name + tag, t, mx, rmse, bad, ms_ours, ms_webgl, at_edge)
+    return Cmp(name + tag, t, mx, rmse, bad, ms_ours, ms_webgl, at_edge,
+               psnr=passes.psnr(ours, theirs))
 
 
 def render_targets() -> list[tuple[str, Shader, float]]:
@@ -175,6 +199,8 @@ UNIFORM_INPUTS = FrameInputs(time=3.7, frame=222, fps=30.0, mouse=(123.5, 45.25,
 def part_render(wg: WebGL, size, out: Path) -> list[Cmp]:
     rows = []
     for name, sh, t in render_targets():
+        if passes.MATCH not in name:
+            continue
         c = compare_one(wg, name, sh, t, size, out)
         judge(c)
         rows.append(c)
@@ -195,12 +221,13 @@ def judge(c: Cmp) -> None:
         c.note = c.note or "DISAGREES"
 
 
-HEAD = (f"{'shader':<34}{'iTime':>6}{'max':>5}{'RMSE':>8}{'>2/255':>9}{'@edge':>7}"
+HEAD = (f"{'shader':<34}{'iTime':>6}{'max':>5}{'RMSE':>8}{'PSNR':>6}{'>2/255':>9}{'@edge':>7}"
         f"{'ours ms':>9}{'webgl ms':>9}  verdict")
 
 
 def print_row(c: Cmp, flush: bool = False) -> None:
-    print(f"{c.name:<34}{c.time:>6g}{c.max_abs:>5}{c.rmse:>8.3f}{c.bad_pct:>8.2f}%"
+    print(f"{c.name:<34}{c.time:>6g}{c.max_abs:>5}{c.rmse:>8.3f}{passes._fmt_psnr(c.psnr):>6}"
+          f"{c.bad_pct:>8.2f}%"
           f"{c.at_edge:>6.0f}%{c.ms_ours:>9.0f}{c.ms_webgl:>9.0f}  {'ok' if c.ok else 'FAIL'} {c.note}",
           flush=flush)
 
@@ -226,8 +253,9 @@ def part_zero(wg: WebGL, size, out: Path) -> list[Cmp]:
 
 # --- (d) probes that WebGL2 compiles, rendered ---------------------------------------------
 
-#: compile-only probes: ANGLE zero-fills the 64 KiB array for every pixel (~40 s in SwiftShader)
-SKIP_RENDER = {"local_array_limit_ok"}
+#: compile-only probes: ANGLE zero-fills the 64 KiB array for every pixel (~40 s in
+#: SwiftShader); a uniform block with no buffer bound cannot be drawn in WebGL2
+SKIP_RENDER = {"local_array_limit_ok", "zero_uniform_block"}
 
 
 def part_probes(wg: WebGL, out: Path, size=(64, 36)) -> list[Cmp]:
@@ -236,8 +264,10 @@ def part_probes(wg: WebGL, out: Path, size=(64, 36)) -> list[Cmp]:
 
     rows = []
     for f in sorted((HERE / "probes").glob("*.glsl")):
+        if passes.MATCH not in f.stem:
+            continue
         sh = Shader.from_code(read_source(f), str(f))
-        r = wg.compile_only(assemble(sh.image, None, zero_init=False).source)
+        r = wg.compile_only(site_source(assemble(sh.image, None, zero_init=False)))
         if not (r.compile_ok and r.link_ok) or f.stem in SKIP_RENDER:
             continue  # the site rejects it: part (c)'s business
         try:
@@ -313,14 +343,15 @@ def rel(p: str) -> str:
 
 
 def parse_angle_log(log: str) -> list[tuple[str, int | None, str]]:
-    """ANGLE's info log as (severity, line of the assembled source or None, message). A message
+    """ANGLE's info log as (severity, (line, source string) or None, message). A message
     may span lines (its token can be a newline: `'\n' : extension directive must occur ...`);
     only "ERROR: " / "WARNING: " at a line start begins a new one."""
     out = []
     for m in re.finditer(r"^(ERROR|WARNING): (?:(\d+):(\d+): )?(.*?)(?=^(?:ERROR|WARNING): |\Z)",
                          log, re.S | re.M):
         msg = re.sub(r"\s+", " ", m.group(4).replace("'\n'", "'\\n'")).strip()
-        out.append((m.group(1), int(m.group(3)) if m.group(3) else None, msg))
+        out.append((m.group(1), (int(m.group(3)), int(m.group(2))) if m.group(3) else None,
+                    msg))
     if not out and log.strip():
         out.append(("ERROR", None, log.strip()))
     return out
@@ -328,7 +359,8 @@ def parse_angle_log(log: str) -> list[tuple[str, int | None, str]]:
 
 def angle_diags(asm: Assembled, pass_path: str, log: str) -> list[tuple[str, tuple, str]]:
     out = []
-    for sev, line, msg in parse_angle_log(log):
+    for sev, where, msg in parse_angle_log(log):
+        line = asm.physical_line(where[0], where[1]) if where is not None else None
         path, uline, _ = asm.locate(line) if line is not None else (None, None, None)
         place = (rel(pass_path), None) if uline is None else (rel(path), uline)
         out.append((sev, place, msg))
@@ -343,7 +375,7 @@ def run_lint(paths: list[Path]) -> list[dict]:
 
 
 def part_lint(wg: WebGL) -> list[Verdict]:
-    entries = corpus_entries()
+    entries = [e for e in corpus_entries() if passes.MATCH in str(e)]
     diags = run_lint(entries)
     rows = []
     for e in entries:
@@ -361,7 +393,7 @@ def part_lint(wg: WebGL) -> list[Verdict]:
             continue
         order = {rel(p.path): i for i, p in enumerate(target.passes.values())}
         for u in lint._units(0, target):
-            r = wg.compile_only(u.assembled.source)
+            r = wg.compile_only(site_source(u.assembled))
             for sev, place, msg in angle_diags(u.assembled, u.pass_.path, r.compile_log):
                 item = (place[0], place[1], msg)
                 (v.webgl_errors if sev == "ERROR" else v.webgl_warnings).append(item)
@@ -414,14 +446,18 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--size", default="320x180")
     ap.add_argument("--out", default=str(ROOT / "out" / "webgl"))
-    ap.add_argument("--only", choices=("render", "zero", "lint", "probes"), action="append")
+    ap.add_argument("--only", choices=("render", "zero", "lint", "probes", "passes", "sound"),
+                    action="append")
     ap.add_argument("--json", help="also write the results here")
+    ap.add_argument("--match", help="only shaders, probes and entries whose name contains this")
     args = ap.parse_args(argv)
     w, h = map(int, args.size.lower().split("x"))
+    passes.MATCH = args.match or ""
     out = Path(args.out)
-    parts = args.only or ["render", "zero", "lint", "probes"]
+    parts = args.only or ["render", "zero", "probes", "passes", "sound", "lint"]
     failed = 0
     report: dict = {}
+    summary: list[str] = []
     with WebGL() as wg:
         info = wg.info()
         report["browser"] = info
@@ -438,11 +474,13 @@ def main(argv: list[str] | None = None) -> int:
             rows = part_render(wg, (w, h), out)
             failed += sum(not c.ok for c in rows)
             report["render"] = [c.__dict__ for c in rows]
+            summary.append(f"(a) Image renders     : {sum(c.ok for c in rows)}/{len(rows)} agree")
         if "zero" in parts:
             print(f"\n(b) uninitialised locals at {w}x{h}, iTime=1: ours vs WebGL2\n{HEAD}")
             rows = part_zero(wg, (w, h), out)
             failed += sum(not c.ok for c in rows)
             report["zero"] = [c.__dict__ for c in rows]
+            summary.append(f"(b) zero-init         : {sum(c.ok for c in rows)}/{len(rows)} agree")
         if "lint" in parts:
             print("\n(c) lint verdicts vs WebGL2 compile")
             vs = part_lint(wg)
@@ -452,13 +490,42 @@ def main(argv: list[str] | None = None) -> int:
             report["lint"] = [dict(v.__dict__, verdict_agrees=v.verdict_agrees,
                                    line_agrees=v.line_agrees) for v in vs]
             print(f"{len(vs) - len(bad)}/{len(vs)} entries agree")
+            summary.append(f"(c) lint verdicts     : {len(vs) - len(bad)}/{len(vs)} agree "
+                           f"({sum(v.verdict_agrees for v in vs)}/{len(vs)} in verdict)")
         if "probes" in parts:
             print(f"\n(d) probes WebGL2 compiles, rendered at 64x36, iTime=1: ours vs WebGL2\n{HEAD}")
             rows = part_probes(wg, out)
             failed += sum(not c.ok for c in rows)
             report["probes"] = [c.__dict__ for c in rows]
-    if args.json:
-        Path(args.json).write_text(json.dumps(report, indent=1, default=str))
+            summary.append(f"(d) probes rendered   : {sum(c.ok for c in rows)}/{len(rows)} agree "
+                           f"({sum(c.max_abs == 0 for c in rows)} identical)")
+        if "passes" in parts:
+            print(f"\n(e) whole shaders at {w}x{h}, frames 1, 10, 60: ours vs the site's player "
+                  "in WebGL2")
+            rows = passes.part_passes(wg, (w, h), out)
+            failed += sum(not c.ok for c in rows)
+            report["passes"] = [c.__dict__ for c in rows]
+            summary.append(f"(e) multipass shaders : {sum(c.ok for c in rows)}/{len(rows)} agree "
+                           f"(PSNR >= {passes.MIN_PSNR:g} dB at every frame; "
+                           f"{sum(bool(c.psnr) and all(map(math.isinf, c.psnr)) for c in rows)}"
+                           " identical)")
+        if "sound" in parts:
+            print(f"\n(f) Sound passes, {passes.SOUND_BLOCKS} blocks: our WAV vs the site's "
+                  "WAV export")
+            rows = passes.part_sound(wg)
+            failed += sum(not c.ok for c in rows)
+            report["sound"] = [c.__dict__ for c in rows]
+            plain = [c for c in rows if c.name not in passes.KNOWN_SOUND]
+            known = [f"{c.name} {c.max_diff} (known)" for c in rows
+                     if c.name in passes.KNOWN_SOUND]
+            summary.append(f"(f) sound             : {sum(c.ok for c in rows)}/{len(rows)} agree "
+                           f"(largest sample difference "
+                           f"{max((c.max_diff for c in plain), default=0)}, at most "
+                           f"{passes.MAX_SAMPLE_DIFF} allowed; {', '.join(known) or 'none known'})")
+    print("\nsummary")
+    for line in summary:
+        print("  " + line)
+    report["summary"] = summary
     print(f"\n{failed} disagreement(s); side-by-side images (ours | WebGL2 | |diff|x16) in {out}")
     return 1 if failed else 0
 
