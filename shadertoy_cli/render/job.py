@@ -8,18 +8,20 @@ from __future__ import annotations
 
 import datetime as dt
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, BinaryIO, Callable
+from typing import TYPE_CHECKING, Any, BinaryIO, Callable, Iterator
 
 from shadertoy_cli import __version__
 from shadertoy_cli.media import output
 from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, FrameInputs, frame_count,
-                                 single_frame, timeline)
+                                 frame_span, shard_bounds, single_frame, timeline)
 from shadertoy_cli.render import motion_blur, supersample, tiles
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
                                       iter_frames, render_sound_blocks)
-from shadertoy_cli.render.plan import plan_frames
+from shadertoy_cli.render.plan import needs_history, plan_frames
+from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
+                                        save_state)
 from shadertoy_cli.shader import Shader, load_shader
 
 if TYPE_CHECKING:
@@ -45,6 +47,10 @@ class RenderJob:
     start: float | None = None
     duration: float | None = None
     frames: int | None = None
+    #: the global frames A <= n < B (``--frames A:B``): iFrame n, iTime n/fps, file number n
+    frame_range: tuple[int, int] | None = None
+    #: (K, N): only the K-th (from 1) of N equal parts of the frames asked for (``--shard K/N``)
+    shard: tuple[int, int] | None = None
     mouse: tuple[float, float, float, float] | None = None
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
@@ -68,6 +74,21 @@ class RenderJob:
     tile: tuple[int, int] | None = None
     motion_blur: int = 1
     shutter: float = 0.5
+    #: write the simulation's state (every buffer) here after the last frame
+    save_state: str | None = None
+    #: continue from these saved states: one run starts from the latest at or before its first
+    #: frame; a farm also starts a segment at each later one
+    resume_state: tuple[str, ...] = ()
+    #: a running Dask scheduler to send the frames to (``tcp://host:8786``)
+    cluster: str | None = None
+    #: start a local Dask cluster of this many worker processes
+    workers: int | None = None
+    #: frames per farm task (default: about four tasks per worker, at most 16 frames each)
+    chunk: int | None = None
+
+    @property
+    def farmed(self) -> bool:
+        return self.cluster is not None or self.workers is not None
 
 
 @dataclass(frozen=True)
@@ -81,6 +102,14 @@ class ResolvedJob:
     fps: float
     duration: float = 0.0  # audio only
     video: VideoPlan | None = None
+    #: the state the buffers start from (``--resume-state``), and every state given, by frame
+    resume: SimState | None = None
+    states: tuple[SimState, ...] = ()
+
+    @property
+    def outputs(self) -> list[FrameInputs]:
+        """The frames that are output, in order (``frames`` less those drawn for history)."""
+        return [f for f, e in zip(self.frames, self.emit) if e]
 
 
 def resolve(job: RenderJob) -> ResolvedJob:
@@ -88,13 +117,17 @@ def resolve(job: RenderJob) -> ResolvedJob:
     fit."""
     shader = job.shader if isinstance(job.shader, Shader) else load_shader(job.shader)
     chapter = shader.chapter  # however the folder was named: number, slug or path
-    animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
+    animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None
+                                             or job.frame_range is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
     _check_video_options(job, spec)
     if spec.kind == "wav":
-        if job.frames is not None or job.time is not None or job.frame is not None:
+        if (job.frames is not None or job.frame_range is not None or job.time is not None
+                or job.frame is not None or job.shard is not None or job.save_state
+                or job.resume_state or job.farmed):
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
-                             "--time/--frame/--frames")
+                             "--time/--frame/--frames/--shard/--save-state/--resume-state/"
+                             "--cluster/--workers")
         if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
             raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
         return ResolvedJob(shader, spec, (0, 0), [], [], 0.0,
@@ -114,17 +147,34 @@ def resolve(job: RenderJob) -> ResolvedJob:
             raise UsageError(f"--fps {fps:g} is too fast for a GIF: its delays are whole "
                              "centiseconds and browsers play delays under 20 ms at 100 ms; use "
                              f"--fps {MAX_GIF_FPS:g} or less, or a PNG sequence")
-        if job.frames is not None:
+        if job.frame_range is not None:
+            if job.start is not None or job.duration is not None or job.frames is not None:
+                raise UsageError("--frames A:B names global frames (iFrame n, iTime n/fps); "
+                                 "give it without --start and --duration")
+            first, stop = job.frame_range
+            count = stop - first
+        elif job.frames is not None:
             count = job.frames
         else:
             count = frame_count(job.duration or float(gif.get("duration", DEFAULT_DURATION)), fps)
         if count > 100_000:
             raise UsageError(f"{count} frames is too many (at most 100000)")
-        frames = timeline(start=job.start or 0.0, count=count, fps=fps, **extra)
+        if job.frame_range is not None:
+            frames = frame_span(first, stop, fps=fps, **extra)
+        else:
+            frames = timeline(start=job.start or 0.0, count=count, fps=fps, **extra)
+        if job.shard is not None:
+            k, n = job.shard
+            lo, hi = shard_bounds(len(frames), k, n)
+            if lo == hi:
+                raise UsageError(f"--shard {k}/{n} is empty: {len(frames)} frames make at most "
+                                 f"{len(frames)} shards")
+            frames = frames[lo:hi]
     else:
-        if job.duration is not None or job.frames is not None or job.start is not None:
-            raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
-                             "for .gif, video, frame sequences and raw streams")
+        if (job.duration is not None or job.frames is not None or job.start is not None
+                or job.frame_range is not None or job.shard is not None):
+            raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames/"
+                             "--shard are for .gif, video, frame sequences and raw streams")
         fps = job.fps or DEFAULT_FPS
         t = job.time
         if t is None and job.frame is None:
@@ -137,12 +187,15 @@ def resolve(job: RenderJob) -> ResolvedJob:
 
         video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
                            bitrate=job.bitrate, pix_fmt=job.pix_fmt)
-    # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
-    frames, emit = plan_frames(shader, frames)
+    # buffers carry state: simulate every frame from 0 (or from a saved state) so feedback
+    # reaches the site's state
+    states, resume = _states(job, shader, size, fps, frames)
+    frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
         frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
         emit = [True] * len(frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video)
+    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video, resume=resume,
+                       states=states)
 
 
 def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
@@ -175,9 +228,32 @@ def _check_quality(job: RenderJob, spec: output.OutputSpec, shader: Shader,
                          "--tile 4096x4096 to draw a still in tiles")
 
 
+def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
+            frames: list[FrameInputs]) -> tuple[tuple[SimState, ...], SimState | None]:
+    """The states given with --resume-state (checked against this render), and the one the
+    buffers start from: the latest at or before the first frame."""
+    if not (job.resume_state or job.save_state):
+        return (), None
+    if not needs_history(shader):
+        raise no_state_error(shader, "--resume-state" if job.resume_state else "--save-state")
+    if len(job.resume_state) > 1 and not job.farmed:
+        raise UsageError("several --resume-state files start segments side by side on a farm; "
+                         "give one, or --cluster/--workers")
+    first = min(f.frame for f in frames)
+    states = sorted((load_state(p) for p in job.resume_state), key=lambda st: st.frame)
+    for st in states:
+        check_resumable(st, shader, size, fps, max(first, st.frame), zero_init=job.zero_init)
+    before = [st for st in states if st.frame <= first]
+    if states and not before and not job.farmed:  # a farm starts from frame 0 up to the first
+        check_resumable(states[0], shader, size, fps, first, zero_init=job.zero_init)
+    return tuple(states), (before[-1] if before else None)
+
+
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
-               stdout: BinaryIO | None = None) -> list[str]:
-    """Render ``job``; returns the paths written (empty for stdout).
+               stdout: BinaryIO | None = None,
+               note: Callable[[str], None] | None = None) -> list[str]:
+    """Render ``job``; returns the paths written (empty for stdout). ``note`` receives what the
+    user should know before a long render (how a farm splits it).
 
     The site's JSON is imported into a temporary folder for the time of the render."""
     if isinstance(job.shader, str) and job.shader.lower().endswith(".json"):
@@ -185,12 +261,14 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
 
         with open_site_json(job.shader, media_dir=job.media, shader_id=job.shader_id) as found:
             return run_render(replace(job, shader=found[0], media=None, shader_id=None),
-                              progress=progress, stdout=stdout)
+                              progress=progress, stdout=stdout, note=note)
     if job.media is not None or job.shader_id is not None:
         raise UsageError("--media and --id are for the site's JSON (a SHADER ending in .json)")
     r = resolve(job)
     spec = r.spec
     output.check_target(spec)
+    if job.save_state:
+        output.check_writable(job.save_state)
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
@@ -198,7 +276,7 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                         samples)
         return [spec.target]
     render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
-                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+                                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter
 
@@ -207,15 +285,46 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                                tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
                                float_output=spec.wants_float, progress=progress, **render_kw)
         return [spec.target]
-    big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
-    frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
-                              emit=r.emit, **render_kw)
-    frames_iter = motion_blur.average(frames_iter, job.motion_blur)
-    frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
+    final: list[SimState] | None = [] if job.save_state else None
+    sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
+    if job.farmed:
+        if job.ssaa != 1 or job.motion_blur != 1:
+            raise UsageError("--ssaa and --motion-blur are not split across a farm yet: render "
+                             "them without --cluster/--workers")
+        from shadertoy_cli.farm.gather import EncodedSequenceWriter, farm_frames
+
+        # a sequence's frames are encoded by the workers: the client only writes the files
+        encode = spec.ext if spec.kind == "sequence" else None
+        frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
+                                                 encode=encode)
+        sequence_writer = EncodedSequenceWriter
+    else:
+        big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
+        frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
+                                  emit=r.emit, resume=r.resume, final_state=final, **render_kw)
+        frames_iter = motion_blur.average(frames_iter, job.motion_blur)
+        frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
+    try:
+        written = _write_frames(job, r, frames_iter, progress, stdout, sequence_writer)
+    finally:  # a generator stopped early closes now: a farm's cluster with it
+        close = getattr(frames_iter, "close", None)
+        if close is not None:
+            close()
+    if job.save_state and final:
+        save_state(job.save_state, final[0])
+        written.append(job.save_state)
+    return written
+
+
+def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
+                  progress: Callable[[int, int], None] | None, stdout: BinaryIO | None,
+                  sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
+                  ) -> list[str]:
+    spec = r.spec
     total = sum(r.emit) // job.motion_blur
     written: list[str] = []
     if spec.kind in ("gif", "sequence", "video"):
-        writer = _frame_writer(job, r)
+        writer = _frame_writer(job, r, sequence_writer)
         with writer:  # each frame is encoded while the next is drawn
             for i, arr in enumerate(frames_iter, 1):
                 writer.add(arr)
@@ -241,11 +350,14 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     return written
 
 
-def _frame_writer(job: RenderJob, r: ResolvedJob) -> output.FrameWriter:
+def _frame_writer(job: RenderJob, r: ResolvedJob,
+                  sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
+                  ) -> output.FrameWriter:
     if r.spec.kind == "gif":
         return output.GifWriter(r.spec.target, r.fps)
     if r.spec.kind == "sequence":
-        return output.SequenceWriter(r.spec.target)
+        # numbered by global frame, so shards and ranges never overwrite each other
+        return sequence_writer(r.spec.target, first=r.outputs[0].frame)
     from shadertoy_cli.media.video import VideoWriter
 
     assert r.video is not None

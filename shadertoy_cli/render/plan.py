@@ -23,9 +23,11 @@ def needs_history(shader: Shader) -> bool:
     return any(p.kind.value in ("buffer", "cubemap") for p in shader.passes.values())
 
 
-def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
-    """The frames to draw so stateful passes reach ``frames``: 0..last at the same fps, with the
-    requested ones marked to be sent back. Frames already consecutive from 0 cost nothing extra."""
+def with_history(frames: Sequence[FrameInputs],
+                 first: int = 0) -> tuple[list[FrameInputs], list[bool]]:
+    """The frames to draw so stateful passes reach ``frames``: first..last at the same fps
+    (``first`` > 0 when the buffers start from a saved state), with the requested ones marked to
+    be sent back. Frames already consecutive from ``first`` cost nothing extra."""
     if not frames:
         return [], []
     fps = frames[0].fps
@@ -33,7 +35,7 @@ def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list
     last = max(wanted)
     base = frames[0]
     out, emit = [], []
-    for n in range(last + 1):
+    for n in range(first, last + 1):
         f = wanted.get(n) or replace(base, time=n / fps, frame=n,
                                      mouse=base.mouse, keyboard=base.keyboard)
         out.append(f)
@@ -41,12 +43,13 @@ def with_history(frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list
     return out, emit
 
 
-def plan_frames(shader: Shader,
-                frames: Sequence[FrameInputs]) -> tuple[list[FrameInputs], list[bool]]:
-    """What to draw for ``frames``: with buffers, every frame from 0 (those asked for flagged
-    True, the rest only advance the state); and the manifest's scripted input applied."""
+def plan_frames(shader: Shader, frames: Sequence[FrameInputs],
+                first: int = 0) -> tuple[list[FrameInputs], list[bool]]:
+    """What to draw for ``frames``: with buffers, every frame from 0 (or from ``first``, the
+    frame a resumed state continues at; those asked for flagged True, the rest only advance the
+    state); and the manifest's scripted input applied."""
     if needs_history(shader):
-        drawn, emit = with_history(frames)
+        drawn, emit = with_history(frames, first)
     else:
         drawn, emit = list(frames), [True] * len(frames)
     return apply_script(shader.manifest, drawn), emit

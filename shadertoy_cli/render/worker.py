@@ -30,9 +30,9 @@ from dataclasses import replace
 from typing import Any
 
 from shadertoy_cli.errors import RenderTimeout, ShadertoyError
-from shadertoy_cli.render.protocol import (WITH_DATA, Block, Compiled, Done, Drawn, Failed,
-                                           Frame, FramesRequest, Info, InfoRequest, Reply,
-                                           Request, SoundRequest, WarmUp)
+from shadertoy_cli.render.protocol import (WITH_DATA, Block, BufferState, Compiled, Done,
+                                           Drawn, Failed, Frame, FramesRequest, Info,
+                                           InfoRequest, Reply, Request, SoundRequest, WarmUp)
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
 RUN_AHEAD_BYTES = 32 << 20
@@ -171,6 +171,8 @@ def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None
     region = None if job.tile is None else (job.tile[0], job.tile[1]) + job.size
     with Renderer(job.shader, full, float_output=job.float_output, zero_init=job.zero_init,
                   ctx=ctx, stand_in=job.stand_in, cube_size=job.cube_size, region=region) as r:
+        if job.start is not None:
+            r.load_buffer_state(job.start.buffers)
         r.finish()
         out.send(Compiled(context_s, time.perf_counter() - t0))
         out.flush()  # in the parent's hands before drawing starts: its deadline is its own
@@ -187,6 +189,8 @@ def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None
             arr = r.read()  # a fresh array: the outbox may hold it while we draw on
             t3 = time.perf_counter()
             out.send(Frame(t2 - t1, t3 - t2), memoryview(arr).cast("B"))
+        if job.keep_state:
+            out.send(BufferState(r.buffer_state()))
     out.send(Done())
 
 
