@@ -147,3 +147,30 @@ def positive(name: str, allow_zero: bool = False) -> Callable[[Any, Any, Any], A
         return value
 
     return check
+
+
+# --- options shared by several commands (defined once) ---------------------------------------
+
+#: ``--timeout``: render, watch, golden check and golden update
+timeout_option = click.option(
+    "--timeout", type=float, default=60.0, show_default=True, callback=positive("--timeout"),
+    help="Seconds the GL work of one frame may take before the render is stopped.")
+#: ``--compile-timeout``: render and watch
+compile_timeout_option = click.option(
+    "--compile-timeout", type=float, default=60.0, show_default=True,
+    callback=positive("--compile-timeout"),
+    help="Seconds making the GL context and compiling every pass may take.")
+
+
+def cluster_options(what: str) -> Callable[[Any], Any]:
+    """``--cluster ADDRESS`` and ``--workers N`` (render, golden check): render ``what`` on a
+    Dask cluster."""
+    def add(f: Any) -> Any:
+        f = click.option("--workers", type=click.IntRange(min=1),
+                         help=f"Render {what} on a local Dask cluster of N worker processes "
+                              "(needs the [cluster] extra).")(f)
+        return click.option("--cluster", metavar="ADDRESS",
+                            help=f"Render {what} on a running Dask scheduler, e.g. "
+                                 "tcp://HOST:8786 (needs the [cluster] extra; "
+                                 "docs/scaling.md).")(f)
+    return add

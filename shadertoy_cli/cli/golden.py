@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 import click
 
-from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group
+from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group, cluster_options, timeout_option
 from shadertoy_cli.golden import check as golden
 from shadertoy_cli.golden import manifest as golden_manifest
 from shadertoy_cli.golden import report as golden_report
@@ -14,8 +14,6 @@ from shadertoy_cli.golden import report as golden_report
 _targets = click.argument("targets", nargs=-1, metavar="[MANIFEST|DIR|CHAPTER]...")
 _only = click.option("--only", multiple=True, metavar="NAME",
                      help="Only the case with this name (repeatable).")
-_timeout = click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=60.0,
-                        show_default=True, help="Seconds one frame (or the compile) may take.")
 
 
 @click.group("golden", cls=Group, context_settings=CONTEXT_SETTINGS)
@@ -35,13 +33,9 @@ def golden_group() -> None:
               help="Where failures write expected/actual/diff/triptych PNGs and report.md.")
 @click.option("--save-actual", type=click.Path(file_okay=False, path_type=Path),
               help="Also write every render here, named like its reference, for review.")
-@_timeout
+@timeout_option
 @click.option("-v", "--verbose", is_flag=True, help="Also list the frames that pass.")
-@click.option("--cluster", metavar="ADDRESS",
-              help="Render the cases on a running Dask scheduler, e.g. tcp://HOST:8786 (needs "
-                   "the [cluster] extra; docs/scaling.md).")
-@click.option("--workers", type=click.IntRange(min=1),
-              help="Render the cases on a local Dask cluster of N worker processes.")
+@cluster_options("the cases")
 def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
           save_actual: Path | None, timeout: float, verbose: bool, cluster: str | None,
           workers: int | None) -> None:
@@ -85,7 +79,7 @@ def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
 @click.option("--force", is_flag=True,
               help="Rewrite every reference that is not pixel-identical (by default one "
                    "within tolerance is kept, so the repository does not churn).")
-@_timeout
+@timeout_option
 def update(targets: tuple[str, ...], only: tuple[str, ...], force: bool,
            timeout: float) -> None:
     """Write the references of every case: the only command that writes them.

@@ -8,7 +8,8 @@ from typing import Any
 import click
 
 from shadertoy_cli.cli.base import (CONTEXT_SETTINGS, DateType, FpsType, FramesType, MouseType,
-                                    ShardType, SizeType, positive)
+                                    ShardType, SizeType, cluster_options,
+                                    compile_timeout_option, positive, timeout_option)
 from shadertoy_cli.frame import DEFAULT_DATE
 
 
@@ -62,12 +63,8 @@ class BitrateType(click.ParamType):
               "four values X,Y,CX,CY with the site's signs.")
 @click.option("--date", type=DateType(), help=f"iDate at iTime 0 (default "
               f"{DEFAULT_DATE.isoformat()}, fixed so renders are reproducible).")
-@click.option("--timeout", type=float, default=60.0, show_default=True,
-              callback=positive("--timeout"),
-              help="Seconds the GL work of one frame may take before the render is stopped.")
-@click.option("--compile-timeout", type=float, default=60.0, show_default=True,
-              callback=positive("--compile-timeout"),
-              help="Seconds making the GL context and compiling every pass may take.")
+@timeout_option
+@compile_timeout_option
 @click.option("--stand-in", type=click.Path(exists=True, dir_okay=False),
               help="An image bound in place of inputs that cannot exist offline (webcam, mic, "
                    "music, video).")
@@ -112,12 +109,7 @@ class BitrateType(click.ParamType):
               help="Start the buffers from a state saved by --save-state instead of frame 0; "
                    "the frames go on from its frame. Repeatable with --cluster/--workers: each "
                    "state starts a segment that renders side by side with the others.")
-@click.option("--cluster", metavar="ADDRESS",
-              help="Render on a running Dask scheduler, e.g. tcp://HOST:8786 (needs the "
-                   "[cluster] extra; docs/scaling.md).")
-@click.option("--workers", type=click.IntRange(min=1),
-              help="Render on a local Dask cluster of N worker processes (needs the [cluster] "
-                   "extra).")
+@cluster_options("the frames")
 @click.option("--chunk", type=click.IntRange(min=1),
               help="Frames per task with --cluster/--workers (default: about 4 tasks per "
                    "worker, at most 16 frames each).")
