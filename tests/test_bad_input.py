@@ -133,7 +133,8 @@ CASES = [
         "--frame", "30000000", code=USAGE,
         first="Error: {shaders}/game-of-life: frame 30000000 (iTime 500000 s at 60 fps) of a "
               "shader with buffers needs 30000001 frames simulated from frame 0; at most 100000 "
-              "(iTime 1666.65 s at this fps)"),
+              "(iTime 1666.65 s at this fps; --save-state and --resume-state go further in "
+              "steps)"),
     bad("WAV of a million seconds", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration",
         "1e6", code=USAGE, first="Error: --duration must be a finite number more than 0 and "
                                  "at most 3600, got 1e+06"),

@@ -70,8 +70,8 @@ def test_a_name_too_long_is_one_line_and_the_longest_that_fits_works(shader, tmp
     r = run("render", shader, "-o", str(fits), "--size", "2x2")
     assert r.exit_code == 0, r.output
     assert listing(tmp_path) == sorted(["s.glsl", fits.name])
-    seq = tmp_path / ("c" * 249 + "%d.png")  # frame 99999 would not fit
-    r = run("render", shader, "-o", str(seq), "--frames", "2")
+    seq = tmp_path / ("c" * 249 + "%d.png")  # frame 99,999 does not fit, frame 9,999 does
+    r = run("render", shader, "-o", str(seq), "--frames", "99998:100000")
     assert r.exit_code == 1 and "the file name is 258 bytes long" in r.output
 
 

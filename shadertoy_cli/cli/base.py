@@ -9,7 +9,8 @@ from typing import Any, Callable
 import click
 
 from shadertoy_cli import errors
-from shadertoy_cli.frame import MAX_SIZE, mouse_uniform
+from shadertoy_cli.frame import MAX_FRAMES, MAX_IFRAME, MAX_SIZE, mouse_uniform
+from shadertoy_cli.render.limits import MAX_TIMEOUT
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -105,6 +106,55 @@ class DateType(click.ParamType):
             self.fail(f"{value!r} is not a date like 2025-01-01T12:00:00", param, ctx)
 
 
+class FramesType(click.ParamType):
+    """``N`` (a count of frames) or ``A:B`` (the global frames A <= n < B)."""
+
+    name = "N|A:B"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> int | tuple[int, int]:
+        if isinstance(value, (int, tuple)):
+            return value
+        text = str(value).strip()
+        try:
+            if ":" in text:
+                a, b = (int(x) for x in text.split(":"))
+                if not 0 <= a < b:
+                    self.fail(f"{value!r} is not a range A:B with 0 <= A < B", param, ctx)
+                if b - 1 > MAX_IFRAME:
+                    self.fail(f"{value!r}: iFrame is a 32-bit int, so B is at most "
+                              f"{MAX_IFRAME + 1}", param, ctx)
+                if b - a > MAX_FRAMES:
+                    self.fail(f"{value!r} is {b - a} frames; a render draws at most "
+                              f"{MAX_FRAMES}", param, ctx)
+                return a, b
+            n = int(text)
+        except ValueError:
+            self.fail(f"{value!r} is not a count N or a range A:B of frames", param, ctx)
+        if n <= 0:
+            self.fail(f"--frames must be > 0, got {n}", param, ctx)
+        if n > MAX_FRAMES:
+            self.fail(f"--frames must be at most {MAX_FRAMES}, got {n}", param, ctx)
+        return n
+
+
+class ShardType(click.ParamType):
+    """``K/N``: the K-th (from 1) of N equal parts."""
+
+    name = "K/N"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[int, int]:
+        if isinstance(value, tuple):
+            return value
+        try:
+            k, n = (int(x) for x in str(value).split("/"))
+        except ValueError:
+            self.fail(f"{value!r} is not a shard like 2/8", param, ctx)
+        if not 1 <= k <= n:
+            self.fail(f"{value!r}: K counts from 1 to N (1/{max(n, 1)} .. {max(n, 1)}/"
+                      f"{max(n, 1)})", param, ctx)
+        return k, n
+
+
 def positive(name: str, allow_zero: bool = False,
              maximum: float | None = None) -> Callable[[Any, Any, Any], Any]:
     """A callback refusing a value that is not finite, below 0 (or 0 unless ``allow_zero``),
@@ -127,3 +177,31 @@ def positive(name: str, allow_zero: bool = False,
         return value
 
     return check
+
+
+# --- options shared by several commands (defined once) ---------------------------------------
+
+#: ``--timeout``: render, watch, golden check and golden update
+timeout_option = click.option(
+    "--timeout", type=float, default=60.0, show_default=True,
+    callback=positive("--timeout", maximum=MAX_TIMEOUT),
+    help="Seconds the GL work of one frame may take before the render is stopped.")
+#: ``--compile-timeout``: render and watch
+compile_timeout_option = click.option(
+    "--compile-timeout", type=float, default=60.0, show_default=True,
+    callback=positive("--compile-timeout", maximum=MAX_TIMEOUT),
+    help="Seconds making the GL context and compiling every pass may take.")
+
+
+def cluster_options(what: str) -> Callable[[Any], Any]:
+    """``--cluster ADDRESS`` and ``--workers N`` (render, golden check): render ``what`` on a
+    Dask cluster."""
+    def add(f: Any) -> Any:
+        f = click.option("--workers", type=click.IntRange(min=1),
+                         help=f"Render {what} on a local Dask cluster of N worker processes "
+                              "(needs the [cluster] extra).")(f)
+        return click.option("--cluster", metavar="ADDRESS",
+                            help=f"Render {what} on a running Dask scheduler, e.g. "
+                                 "tcp://HOST:8786 (needs the [cluster] extra; "
+                                 "docs/scaling.md).")(f)
+    return add

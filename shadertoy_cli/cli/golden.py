@@ -5,9 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 import click
 
-from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group, positive
+from shadertoy_cli.cli.base import CONTEXT_SETTINGS, Group, cluster_options, timeout_option
 from shadertoy_cli.golden import check as golden
-from shadertoy_cli.render.limits import MAX_TIMEOUT
 from shadertoy_cli.golden import manifest as golden_manifest
 from shadertoy_cli.golden import report as golden_report
 
@@ -15,9 +14,6 @@ from shadertoy_cli.golden import report as golden_report
 _targets = click.argument("targets", nargs=-1, metavar="[MANIFEST|DIR|CHAPTER]...")
 _only = click.option("--only", multiple=True, metavar="NAME",
                      help="Only the case with this name (repeatable).")
-_timeout = click.option("--timeout", type=float, default=60.0, show_default=True,
-                        callback=positive("--timeout", maximum=MAX_TIMEOUT),
-                        help="Seconds one frame (or the compile) may take.")
 
 
 @click.group("golden", cls=Group, context_settings=CONTEXT_SETTINGS)
@@ -37,10 +33,12 @@ def golden_group() -> None:
               help="Where failures write expected/actual/diff/triptych PNGs and report.md.")
 @click.option("--save-actual", type=click.Path(file_okay=False, path_type=Path),
               help="Also write every render here, named like its reference, for review.")
-@_timeout
+@timeout_option
 @click.option("-v", "--verbose", is_flag=True, help="Also list the frames that pass.")
+@cluster_options("the cases")
 def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
-          save_actual: Path | None, timeout: float, verbose: bool) -> None:
+          save_actual: Path | None, timeout: float, verbose: bool, cluster: str | None,
+          workers: int | None) -> None:
     """Render every case and compare it with its reference.
 
     Exit status: 0 when every frame passes, 1 on a mismatch, a missing or unreadable
@@ -54,8 +52,18 @@ def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
         else:
             click.echo(res.message)
 
-    report = golden.check(cases, results, save_actual=save_actual, timeout=timeout,
-                          on_result=show)
+    if cluster is not None and workers is not None:
+        raise click.UsageError("give --cluster (a running scheduler) or --workers (a local "
+                               "cluster), not both")
+    if cluster is None and workers is None:
+        report = golden.check(cases, results, save_actual=save_actual, timeout=timeout,
+                              on_result=show)
+    else:
+        from shadertoy_cli.farm.golden import cluster_cases
+
+        with cluster_cases(cluster, workers) as runner:
+            report = golden.check(cases, results, save_actual=save_actual, timeout=timeout,
+                                  on_result=show, runner=runner)
     for note in report.notes:
         click.echo(note, err=True)
     n, bad = len(report.results), len(report.failed)
@@ -71,7 +79,7 @@ def check(targets: tuple[str, ...], only: tuple[str, ...], results: Path,
 @click.option("--force", is_flag=True,
               help="Rewrite every reference that is not pixel-identical (by default one "
                    "within tolerance is kept, so the repository does not churn).")
-@_timeout
+@timeout_option
 def update(targets: tuple[str, ...], only: tuple[str, ...], force: bool,
            timeout: float) -> None:
     """Write the references of every case: the only command that writes them.

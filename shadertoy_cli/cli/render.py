@@ -8,11 +8,11 @@ from typing import Any, Callable
 
 import click
 
-from shadertoy_cli.cli.base import (CONTEXT_SETTINGS, DateType, FpsType, MouseType, SizeType,
-                                    positive)
+from shadertoy_cli.cli.base import (CONTEXT_SETTINGS, DateType, FpsType, FramesType, MouseType,
+                                    ShardType, SizeType, cluster_options,
+                                    compile_timeout_option, positive, timeout_option)
 from shadertoy_cli.frame import DEFAULT_DATE, MAX_FPS, MAX_FRAMES, MAX_IFRAME, MIN_FPS
-from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
-                                         MIN_GIF_FPS_SHOWN)
+from shadertoy_cli.render.limits import MAX_GIF_FPS, MAX_WAV_DURATION, MIN_GIF_FPS_SHOWN
 
 
 class BitrateType(click.ParamType):
@@ -58,20 +58,20 @@ class BitrateType(click.ParamType):
               help="Seconds of animation (default: the chapter's GIF duration, else 3), or of "
                    f"sound for .wav (default 60, as the site's export; at most "
                    f"{MAX_WAV_DURATION:g}).")
-@click.option("--frames", "nframes", type=int, callback=positive("--frames",
-                                                                  maximum=MAX_FRAMES),
-              help=f"Number of frames of animation (instead of --duration; at most "
-                   f"{MAX_FRAMES}).")
+@click.option("--frames", "nframes", type=FramesType(),
+              help="Number of frames of animation (instead of --duration), or A:B for the "
+                   "global frames A <= n < B: iFrame n, iTime n/fps, and n in a sequence's "
+                   f"file names (at most {MAX_FRAMES} frames).")
+@click.option("--shard", type=ShardType(),
+              help="Render only the K-th (from 1) of N equal parts of the frames, e.g. 3/8 for "
+                   "one job of a CI matrix or a SLURM array; the N shards together are the "
+                   "whole render.")
 @click.option("--mouse", type=MouseType(), help="iMouse: X,Y (button held there) or the raw "
               "four values X,Y,CX,CY with the site's signs.")
 @click.option("--date", type=DateType(), help=f"iDate at iTime 0 (default "
               f"{DEFAULT_DATE.isoformat()}, fixed so renders are reproducible).")
-@click.option("--timeout", type=float, default=60.0, show_default=True,
-              callback=positive("--timeout", maximum=MAX_TIMEOUT),
-              help="Seconds the GL work of one frame may take before the render is stopped.")
-@click.option("--compile-timeout", type=float, default=60.0, show_default=True,
-              callback=positive("--compile-timeout", maximum=MAX_TIMEOUT),
-              help="Seconds making the GL context and compiling every pass may take.")
+@timeout_option
+@compile_timeout_option
 @click.option("--stand-in", type=click.Path(exists=True, dir_okay=False),
               help="An image bound in place of inputs that cannot exist offline (webcam, mic, "
                    "music, video).")
@@ -108,13 +108,27 @@ class BitrateType(click.ParamType):
 @click.option("--shutter", type=click.FloatRange(0, 1, min_open=True), default=0.5,
               show_default=True,
               help="Part of each frame's interval the shutter is open for --motion-blur.")
+@click.option("--save-state", metavar="FILE",
+              help="After the last frame, write the simulation's state (every buffer, Cube A, "
+                   "the frame number) to FILE, for --resume-state (docs/scaling.md).")
+@click.option("--resume-state", metavar="FILE", multiple=True,
+              type=click.Path(exists=True, dir_okay=False),
+              help="Start the buffers from a state saved by --save-state instead of frame 0; "
+                   "the frames go on from its frame. Repeatable with --cluster/--workers: each "
+                   "state starts a segment that renders side by side with the others.")
+@cluster_options("the frames")
+@click.option("--chunk", type=click.IntRange(min=1),
+              help="Frames per task with --cluster/--workers (default: about 4 tasks per "
+                   "worker, at most 16 frames each).")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
-           nframes: int | None, mouse: Any, date: Any, timeout: float, compile_timeout: float,
-           stand_in: str | None, no_zero_init: bool, media_dir: str | None,
-           shader_id: str | None, codec: str | None, crf: float | None, bitrate: int | None,
-           pix_fmt: str | None, audio_file: str | None, no_audio: bool, ssaa: int,
-           ssaa_filter: str, tile: Any, motion_blur: int, shutter: float) -> None:
+           nframes: int | tuple[int, int] | None, shard: tuple[int, int] | None, mouse: Any,
+           date: Any, timeout: float, compile_timeout: float, stand_in: str | None,
+           no_zero_init: bool, media_dir: str | None, shader_id: str | None, codec: str | None,
+           crf: float | None, bitrate: int | None, pix_fmt: str | None, audio_file: str | None,
+           no_audio: bool, ssaa: int, ssaa_filter: str, tile: Any, motion_blur: int,
+           shutter: float, save_state: str | None, resume_state: tuple[str, ...],
+           cluster: str | None, workers: int | None, chunk: int | None) -> None:
     """Render SHADER to an image, an animation, a video, a frame sequence or sound.
 
     SHADER is a .glsl file, a shader folder, a chapter (number or slug) or the site's JSON
@@ -129,19 +143,31 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         raise click.UsageError("give --time or --frame, not both")
     if duration is not None and nframes is not None:
         raise click.UsageError("give --duration or --frames, not both")
-    # every output draws with GL: make the context while the shader loads. After the imports,
-    # so the forked worker inherits numpy rather than importing it again (measured: forking
-    # before them cost 1.11x the wall time, 1.15x the CPU, on this 2-core machine)
-    warm_up()
+    if cluster is not None and workers is not None:
+        raise click.UsageError("give --cluster (a running scheduler) or --workers (a local "
+                               "cluster), not both")
+    if chunk is not None and cluster is None and workers is None:
+        raise click.UsageError("--chunk sizes the tasks of --cluster/--workers")
+    if cluster is None and workers is None:  # a farm draws elsewhere: no GL worker here
+        # every output draws with GL: make the context while the shader loads. After the
+        # imports, so the forked worker inherits numpy rather than importing it again
+        # (measured: forking before them cost 1.11x the wall time, 1.15x the CPU, on this
+        # 2-core machine)
+        warm_up()
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
-        start=start, duration=duration, frames=nframes, mouse=mouse, date=date,
-        timeout=timeout, compile_timeout=compile_timeout, zero_init=not no_zero_init,
-        stand_in=stand_in, media=media_dir, shader_id=shader_id, codec=codec, crf=crf,
-        bitrate=bitrate, pix_fmt=pix_fmt, audio=audio_file, no_audio=no_audio, ssaa=ssaa,
-        ssaa_filter=ssaa_filter, tile=tile, motion_blur=motion_blur, shutter=shutter,
+        start=start, duration=duration,
+        frames=nframes if isinstance(nframes, int) else None,
+        frame_range=nframes if isinstance(nframes, tuple) else None, shard=shard,
+        mouse=mouse, date=date, timeout=timeout, compile_timeout=compile_timeout,
+        zero_init=not no_zero_init, stand_in=stand_in, media=media_dir, shader_id=shader_id,
+        codec=codec, crf=crf, bitrate=bitrate, pix_fmt=pix_fmt, audio=audio_file,
+        no_audio=no_audio, ssaa=ssaa, ssaa_filter=ssaa_filter, tile=tile,
+        motion_blur=motion_blur, shutter=shutter, save_state=save_state,
+        resume_state=resume_state, cluster=cluster, workers=workers, chunk=chunk,
     )
-    written = jobs.run_render(job, progress=Progress(sys.stderr), stdout=sys.stdout.buffer)
+    written = jobs.run_render(job, progress=Progress(sys.stderr), stdout=sys.stdout.buffer,
+                              note=lambda text: click.echo(text, err=True))
     for path in written:  # on stdout, so they can be piped (empty for -o -)
         click.echo(path)
 

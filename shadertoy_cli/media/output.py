@@ -207,14 +207,19 @@ def _check_writable(dest: str | os.PathLike[str]) -> None:
     files.check_replaceable(dest)
 
 
-def check_target(spec: OutputSpec) -> None:
+def check_writable(dest: str | os.PathLike[str]) -> None:
+    """Fail before rendering when a file at ``dest`` clearly cannot be written."""
+    _check_writable(dest)
+
+
+def check_target(spec: OutputSpec, last_index: int = MAX_SEQUENCE_FRAMES - 1) -> None:
     """Fail before rendering when the output cannot be written (a missing or read-only folder,
     a name too long, a directory or device in the way)."""
     if spec.kind in ("still", "gif", "video", "wav"):
         _check_writable(spec.target)
     elif spec.kind == "sequence":
         _check_writable(sequence_path(spec.target, 0))
-        files.check_name(sequence_path(spec.target, MAX_SEQUENCE_FRAMES - 1))
+        files.check_name(sequence_path(spec.target, last_index))
 
 
 # --- stills ---------------------------------------------------------------------------------
@@ -643,26 +648,33 @@ def sequence_path(pattern: str, index: int) -> str:
 
 
 class SequenceWriter(FrameWriter):
-    """Numbered stills from a printf pattern (``out/%04d.png``), frame 0 first (PNG at zlib
-    level 1: these are intermediates for ffmpeg), written as a whole or not at all.
+    """Numbered stills from a printf pattern (``out/%04d.png``), numbered from ``first`` (the
+    global frame number of the first frame; PNG at zlib level 1: these are intermediates for
+    ffmpeg), written as a whole or not at all.
 
-    Each frame is encoded to a temporary file beside its name as it arrives; :meth:`close`
+    Each frame is written to a temporary file beside its name as it arrives; :meth:`close`
     renames them all into place, in order. A render that fails or is interrupted part-way
     removes its temporary files and leaves the folder as it was: no frame of the interrupted
-    run, and every older file untouched (see docs/cli.md)."""
+    run, and every older file untouched (docs/limits.md). A subclass that receives frames in
+    another form (the farm's encoded files) overrides :meth:`_write_file`."""
 
-    def __init__(self, pattern: str):
+    def __init__(self, pattern: str, first: int = 0):
         self.pattern = pattern
+        self.first = first
         self._pending: list[files.AtomicFile] = []
         self._made: list[Path] = []  # folders made for it (removed again if it is abandoned)
         super().__init__()
 
-    def _encode(self, arr: np.ndarray) -> None:
-        path = sequence_path(self.pattern, len(self._pending))
+    def _write_file(self, path: str, item: Any) -> None:
+        """Write one frame into the temporary file ``path``."""
+        _encode_still(path, item, fast=True)
+
+    def _encode(self, item: Any) -> None:
+        path = sequence_path(self.pattern, self.first + len(self._pending))
         self._made += make_folders(path)
         f = files.AtomicFile(path)
         self._pending.append(f)  # before writing: abort removes it whatever happens
-        _encode_still(f.path, arr, fast=True)
+        self._write_file(f.path, item)
 
     def _finish(self) -> None:
         for f in self._pending:
@@ -670,8 +682,9 @@ class SequenceWriter(FrameWriter):
                 f.commit()
             except OutputError as e:
                 self._discard()
-                done = (f"frames {sequence_path(self.pattern, 0)} to {self.written[-1]} were "
-                        f"written, the rest were not" if self.written else "no frame was written")
+                done = (f"frames {sequence_path(self.pattern, self.first)} to "
+                        f"{self.written[-1]} were written, the rest were not"
+                        if self.written else "no frame was written")
                 raise OutputError(f"{e.message} ({done})", path=e.path) from None
             self.written.append(str(f.dest))
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Iterable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -21,9 +21,13 @@ from shadertoy_cli.passes import CUBE_SIZE
 from shadertoy_cli.render import worker as workers
 from shadertoy_cli.render.worker import warm_up  # noqa: F401  (public here too)
 from shadertoy_cli.render.plan import InOrder, frames_per_reply, hand_back, plan_frames
-from shadertoy_cli.render.protocol import (Block, Compiled, Done, Drawn, Frame, FramesRequest,
-                                           Info, InfoRequest, Reply, SoundRequest)
+from shadertoy_cli.render.protocol import (Block, BufferState, Compiled, Done, Drawn, Frame,
+                                           FramesRequest, Info, InfoRequest, Reply,
+                                           SoundRequest)
 from shadertoy_cli.shader import Shader
+
+if TYPE_CHECKING:
+    from shadertoy_cli.render.state import SimState
 
 #: Default limit for the GL work of one frame, in seconds.
 DEFAULT_TIMEOUT = 60.0
@@ -96,6 +100,8 @@ def iter_frames(
     stand_in: str | None = None,
     cube_size: int = CUBE_SIZE,
     tile: tuple[int, int, int, int] | None = None,
+    resume: SimState | None = None,
+    final_state: list | None = None,
 ) -> Iterator[np.ndarray]:
     """Render ``frames`` of ``shader`` at ``size``; yields (h, w, 4) arrays, row 0 at the top,
     one per frame asked for, in the order asked.
@@ -109,11 +115,21 @@ def iter_frames(
     and :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
     ``tile`` (x, y, full width, full height) draws the ``size`` region at (x, y) of a larger
     image, with that image's fragCoord and iResolution (see :class:`FramesRequest`).
+
+    ``resume`` (a :class:`~shadertoy_cli.render.state.SimState`) starts the buffers from a saved
+    state instead of frame 0: the frames must then start at or after its frame. ``final_state``,
+    when given, receives the :class:`SimState` after the last frame drawn (the buffers'
+    contents; a shader without buffers has an empty one).
     """
     w, h = _check_size(size)
     asked = list(frames)
+    if resume is not None and asked:
+        from shadertoy_cli.render.state import check_resumable
+
+        check_resumable(resume, shader, (w, h), asked[0].fps, min(f.frame for f in asked),
+                        zero_init=zero_init, cube_size=cube_size)
     if emit is None:
-        drawn, flags = plan_frames(shader, asked)
+        drawn, flags = plan_frames(shader, asked, resume.frame if resume else 0)
         order = hand_back(asked, drawn, flags)
     else:
         drawn, flags = asked, list(emit)
@@ -122,8 +138,11 @@ def iter_frames(
     sent = [f for f, e in zip(drawn, flags) if e]
     counts, trailing = frames_per_reply(flags)
     worker = workers.shared()
+    keep_state = final_state is not None and bool(drawn)
     worker.send(FramesRequest(shader, (w, h), tuple(drawn), tuple(flags), float_output,
-                              zero_init, draw_only, stand_in, cube_size, tile))
+                              zero_init, draw_only, stand_in, cube_size, tile,
+                              BufferState(resume.buffers) if resume is not None else None,
+                              keep_state))
     try:
         compiled = _expect(worker.receive(_deadline(compile_timeout),
                                           late=_compile_late(compile_timeout),
@@ -144,13 +163,29 @@ def iter_frames(
                 read_s += frame.readback_s
                 arr = np.frombuffer(frame.data, dtype=dtype).reshape(h, w, 4)
             yield from in_order.put(arr)
-        _expect(worker.receive(_deadline(timeout, trailing), late=_done_late(timeout, trailing),
-                               doing="finishing the frames"), Done)
+        msg = worker.receive(_deadline(timeout, trailing), late=_done_late(timeout, trailing),
+                             doing="finishing the frames")
+        if keep_state:
+            assert final_state is not None
+            final_state.append(_state_after(shader, (w, h), drawn[-1],
+                                            _expect(msg, BufferState).buffers, zero_init,
+                                            cube_size))
+            msg = worker.receive(_deadline(timeout), late=_done_late(timeout, 0),
+                                 doing="finishing the frames")
+        _expect(msg, Done)
         if stats is not None:
             stats.append(RenderStats(compiled.context_s, compiled.compile_s, draw_s, read_s))
     finally:
         # stopped early (by the consumer or an error): a worker mid-job is killed
         workers.release(worker)
+
+
+def _state_after(shader: Shader, size: tuple[int, int], last: FrameInputs,
+                 buffers: dict[str, np.ndarray], zero_init: bool, cube_size: int) -> SimState:
+    from shadertoy_cli.render.state import SimState, sources_hash
+
+    return SimState(last.frame + 1, size, last.fps, sources_hash(shader), buffers,
+                    bytes(last.keyboard), cube_size, zero_init)
 
 
 def render_frame(

@@ -10,7 +10,7 @@ import datetime as dt
 import os
 import re
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, BinaryIO, Callable, Iterable
+from typing import TYPE_CHECKING, Any, BinaryIO, Callable, Iterable, Iterator
 
 import numpy as np
 
@@ -20,13 +20,16 @@ from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
-                                 frame_count, mouse_uniform, single_frame, timeline)
+                                 frame_count, frame_span, mouse_uniform, shard_bounds,
+                                 single_frame, timeline)
 from shadertoy_cli.render import motion_blur, supersample, tiles
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
                                       iter_frames, render_sound_blocks)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
 from shadertoy_cli.render.plan import needs_history, plan_frames
+from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
+                                        save_state)
 from shadertoy_cli.shader import Shader, input_files, load_shader
 
 if TYPE_CHECKING:
@@ -51,6 +54,10 @@ class RenderJob:
     start: float | None = None
     duration: float | None = None
     frames: int | None = None
+    #: the global frames A <= n < B (``--frames A:B``): iFrame n, iTime n/fps, file number n
+    frame_range: tuple[int, int] | None = None
+    #: (K, N): only the K-th (from 1) of N equal parts of the frames asked for (``--shard K/N``)
+    shard: tuple[int, int] | None = None
     mouse: tuple[float, float, float, float] | None = None
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
@@ -74,6 +81,21 @@ class RenderJob:
     tile: tuple[int, int] | None = None
     motion_blur: int = 1
     shutter: float = 0.5
+    #: write the simulation's state (every buffer) here after the last frame
+    save_state: str | None = None
+    #: continue from these saved states: one run starts from the latest at or before its first
+    #: frame; a farm also starts a segment at each later one
+    resume_state: tuple[str, ...] = ()
+    #: a running Dask scheduler to send the frames to (``tcp://host:8786``)
+    cluster: str | None = None
+    #: start a local Dask cluster of this many worker processes
+    workers: int | None = None
+    #: frames per farm task (default: about four tasks per worker, at most 16 frames each)
+    chunk: int | None = None
+
+    @property
+    def farmed(self) -> bool:
+        return self.cluster is not None or self.workers is not None
 
 
 @dataclass(frozen=True)
@@ -87,6 +109,14 @@ class ResolvedJob:
     fps: float
     duration: float = 0.0  # audio only
     video: VideoPlan | None = None
+    #: the state the buffers start from (``--resume-state``), and every state given, by frame
+    resume: SimState | None = None
+    states: tuple[SimState, ...] = ()
+
+    @property
+    def outputs(self) -> list[FrameInputs]:
+        """The frames that are output, in order (``frames`` less those drawn for history)."""
+        return [f for f, e in zip(self.frames, self.emit) if e]
 
 
 def _check_options(job: RenderJob) -> None:
@@ -113,18 +143,22 @@ def _check_options(job: RenderJob) -> None:
             raise UsageError(f"--mouse: {e}") from None
 
 
-def check_history(shader: Shader, frames: list[FrameInputs], stateful: bool) -> None:
-    """A shader with buffers is simulated from frame 0: refuse a frame whose history would be
-    over :data:`MAX_FRAMES` frames, before any of it is planned."""
+def check_history(shader: Shader, frames: list[FrameInputs], stateful: bool,
+                  start: int = 0, states_hint: bool = True) -> None:
+    """A shader with buffers is simulated from frame 0 (or from a saved state at ``start``):
+    refuse a frame whose history would be over :data:`MAX_FRAMES` frames, before any of it is
+    planned."""
     if not stateful or not frames:
         return
     last = max(f.frame for f in frames)
-    if last >= MAX_FRAMES:
+    if last - start >= MAX_FRAMES:
         t = max(frames, key=lambda f: f.frame)
+        since = "frame 0" if not start else f"the saved state at frame {start}"
         raise UsageError(f"frame {last} (iTime {t.time:g} s at {t.fps:g} fps) of a shader with "
-                         f"buffers needs {last + 1} frames simulated from frame 0; at most "
-                         f"{MAX_FRAMES} (iTime {(MAX_FRAMES - 1) / t.fps:g} s at this fps)",
-                         path=shader.path)
+                         f"buffers needs {last - start + 1} frames simulated from {since}; at "
+                         f"most {MAX_FRAMES} (iTime {(start + MAX_FRAMES - 1) / t.fps:g} s at "
+                         "this fps" + ("; --save-state and --resume-state go further in steps)"
+                                       if states_hint else ")"), path=shader.path)
 
 
 def resolve(job: RenderJob) -> ResolvedJob:
@@ -133,13 +167,17 @@ def resolve(job: RenderJob) -> ResolvedJob:
     _check_options(job)
     shader = job.shader if isinstance(job.shader, Shader) else load_shader(job.shader)
     chapter = shader.chapter  # however the folder was named: number, slug or path
-    animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None)
+    animated_stdout = job.output == "-" and (job.duration is not None or job.frames is not None
+                                             or job.frame_range is not None)
     spec = output.parse_output(job.output, animated=animated_stdout)
     _check_video_options(job, spec)
     if spec.kind == "wav":
-        if job.frames is not None or job.time is not None or job.frame is not None:
+        if (job.frames is not None or job.frame_range is not None or job.time is not None
+                or job.frame is not None or job.shard is not None or job.save_state
+                or job.resume_state or job.farmed):
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
-                             "--time/--frame/--frames")
+                             "--time/--frame/--frames/--shard/--save-state/--resume-state/"
+                             "--cluster/--workers")
         if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
             raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
         if "Sound" not in shader.passes:
@@ -172,7 +210,13 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if spec.kind == "gif" and fps < MIN_GIF_FPS:
             raise UsageError(f"--fps {fps:g} is too slow for a GIF: a GIF shows one frame for "
                              f"at most 655.35 s; use --fps {MIN_GIF_FPS_SHOWN:g} or more")
-        if job.frames is not None:
+        if job.frame_range is not None:
+            if job.start is not None or job.duration is not None or job.frames is not None:
+                raise UsageError("--frames A:B names global frames (iFrame n, iTime n/fps); "
+                                 "give it without --start and --duration")
+            first, stop = job.frame_range
+            count = stop - first
+        elif job.frames is not None:
             count = job.frames
         else:
             seconds = check_number("--duration", job.duration or float(
@@ -183,13 +227,25 @@ def resolve(job: RenderJob) -> ResolvedJob:
             count = frame_count(seconds, fps)
         if count > MAX_FRAMES:
             raise UsageError(f"{count} frames is too many (at most {MAX_FRAMES})")
-        start = job.start or 0.0
-        check_iframe(round(start * fps) + count - 1, f"--start {start:g} at {fps:g} fps")
-        frames = timeline(start=start, count=count, fps=fps, **extra)
+        if job.frame_range is not None:
+            check_iframe(stop - 1, f"--frames {first}:{stop}")
+            frames = frame_span(first, stop, fps=fps, **extra)
+        else:
+            start = job.start or 0.0
+            check_iframe(round(start * fps) + count - 1, f"--start {start:g} at {fps:g} fps")
+            frames = timeline(start=start, count=count, fps=fps, **extra)
+        if job.shard is not None:
+            k, n = job.shard
+            lo, hi = shard_bounds(len(frames), k, n)
+            if lo == hi:
+                raise UsageError(f"--shard {k}/{n} is empty: {len(frames)} frames make at most "
+                                 f"{len(frames)} shards")
+            frames = frames[lo:hi]
     else:
-        if job.duration is not None or job.frames is not None or job.start is not None:
-            raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames are "
-                             "for .gif, video, frame sequences and raw streams")
+        if (job.duration is not None or job.frames is not None or job.start is not None
+                or job.frame_range is not None or job.shard is not None):
+            raise UsageError(f"{job.output!r} is a still image; --start/--duration/--frames/"
+                             "--shard are for .gif, video, frame sequences and raw streams")
         fps = job.fps or DEFAULT_FPS
         t = job.time
         if t is None and job.frame is None:
@@ -204,7 +260,6 @@ def resolve(job: RenderJob) -> ResolvedJob:
     except OverflowError:
         raise UsageError(f"--date {date.isoformat()} plus iTime {last:g} s is past the year "
                          "9999 (iDate advances with iTime)") from None
-    check_history(shader, frames, needs_history(shader))
     _check_quality(job, spec, shader, size)
     video = None
     if spec.kind == "video":
@@ -212,12 +267,16 @@ def resolve(job: RenderJob) -> ResolvedJob:
 
         video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
                            bitrate=job.bitrate, pix_fmt=job.pix_fmt)
-    # buffers carry state: simulate every frame from 0 so feedback reaches the site's state
-    frames, emit = plan_frames(shader, frames)
+    # buffers carry state: simulate every frame from 0 (or from a saved state) so feedback
+    # reaches the site's state
+    states, resume = _states(job, shader, size, fps, frames)
+    check_history(shader, frames, needs_history(shader), resume.frame if resume else 0)
+    frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
         frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
         emit = [True] * len(frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video)
+    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video, resume=resume,
+                       states=states)
 
 
 def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
@@ -248,6 +307,27 @@ def _check_quality(job: RenderJob, spec: output.OutputSpec, shader: Shader,
                                          if job.ssaa > 1 else "")
         raise UsageError(f"{drawn} is more than GL draws at once ({MAX_SIZE} each side); add "
                          "--tile 4096x4096 to draw a still in tiles")
+
+
+def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
+            frames: list[FrameInputs]) -> tuple[tuple[SimState, ...], SimState | None]:
+    """The states given with --resume-state (checked against this render), and the one the
+    buffers start from: the latest at or before the first frame."""
+    if not (job.resume_state or job.save_state):
+        return (), None
+    if not needs_history(shader):
+        raise no_state_error(shader, "--resume-state" if job.resume_state else "--save-state")
+    if len(job.resume_state) > 1 and not job.farmed:
+        raise UsageError("several --resume-state files start segments side by side on a farm; "
+                         "give one, or --cluster/--workers")
+    first = min(f.frame for f in frames)
+    states = sorted((load_state(p) for p in job.resume_state), key=lambda st: st.frame)
+    for st in states:
+        check_resumable(st, shader, size, fps, max(first, st.frame), zero_init=job.zero_init)
+    before = [st for st in states if st.frame <= first]
+    if states and not before and not job.farmed:  # a farm starts from frame 0 up to the first
+        check_resumable(states[0], shader, size, fps, first, zero_init=job.zero_init)
+    return tuple(states), (before[-1] if before else None)
 
 
 def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
@@ -304,17 +384,19 @@ def _isatty(stream: BinaryIO) -> bool:
 
 
 def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = None,
-               stdout: BinaryIO | None = None) -> list[str]:
-    """Render ``job``; returns the paths written (empty for stdout).
+               stdout: BinaryIO | None = None,
+               note: Callable[[str], None] | None = None) -> list[str]:
+    """Render ``job``; returns the paths written (empty for stdout). ``note`` receives what the
+    user should know before a long render (how a farm splits it); ``progress(done, total)`` is
+    called once with 0 before the first frame, then after each.
 
-    ``progress(done, total)`` is called once with 0 before the first frame, then after each.
     The site's JSON is imported into a temporary folder for the time of the render."""
     if isinstance(job.shader, str) and job.shader.lower().endswith(".json"):
         from shadertoy_cli.site.json_shader import open_site_json  # only for JSON: 20 ms
 
         with open_site_json(job.shader, media_dir=job.media, shader_id=job.shader_id) as found:
             return run_render(replace(job, shader=found[0], media=None, shader_id=None),
-                              progress=progress, stdout=stdout)
+                              progress=progress, stdout=stdout, note=note)
     if job.media is not None or job.shader_id is not None:
         raise UsageError("--media and --id are for the site's JSON (a SHADER ending in .json)")
     r = resolve(job)
@@ -324,24 +406,26 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
         if _isatty(stdout):
             raise UsageError("-o - would write binary image data to the terminal; redirect it "
                              "to a file (> out.png) or pipe it (| ffmpeg ...)")
-    output.check_target(spec)
+    last = r.outputs[-1].frame if spec.kind == "sequence" and r.outputs else 0
+    output.check_target(spec, last_index=max(last, 0))
+    if job.save_state:
+        output.check_writable(job.save_state)
     _check_not_an_input(job, r)
     for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
         if given is not None:
             reading.stat_regular(given, what)
     if spec.kind == "stdout":
-        assert stdout is not None
-        return _render(job, r, progress, stdout)
+        return _render(job, r, progress, stdout, note)
     made = output.make_folders(spec.target)  # the lock sits beside the output
     try:
         with files.output_lock(spec.target):
-            return _render(job, r, progress, stdout)
+            return _render(job, r, progress, stdout, note)
     finally:
         output.remove_empty(made)  # a render that wrote nothing leaves no folder behind
 
 
 def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None] | None,
-            stdout: BinaryIO | None) -> list[str]:
+            stdout: BinaryIO | None, note: Callable[[str], None] | None) -> list[str]:
     spec = r.spec
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
@@ -350,7 +434,7 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
                         samples)
         return [spec.target]
     render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
-                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+                                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter
 
@@ -359,17 +443,48 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
                                tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
                                float_output=spec.wants_float, progress=progress, **render_kw)
         return [spec.target]
-    big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
-    frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
-                              emit=r.emit, **render_kw)
-    frames_iter = motion_blur.average(frames_iter, job.motion_blur)
-    frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
+    final: list[SimState] | None = [] if job.save_state else None
+    sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
+    if job.farmed:
+        if job.ssaa != 1 or job.motion_blur != 1:
+            raise UsageError("--ssaa and --motion-blur are not split across a farm yet: render "
+                             "them without --cluster/--workers")
+        from shadertoy_cli.farm.gather import EncodedSequenceWriter, farm_frames
+
+        # a sequence's frames are encoded by the workers: the client only writes the files
+        encode = spec.ext if spec.kind == "sequence" else None
+        frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
+                                                 encode=encode)
+        sequence_writer = EncodedSequenceWriter
+    else:
+        big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
+        frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
+                                  emit=r.emit, resume=r.resume, final_state=final, **render_kw)
+        frames_iter = motion_blur.average(frames_iter, job.motion_blur)
+        frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
+    try:
+        written = _write_frames(job, r, frames_iter, progress, stdout, sequence_writer)
+    finally:  # a generator stopped early closes now: a farm's cluster with it
+        close = getattr(frames_iter, "close", None)
+        if close is not None:
+            close()
+    if job.save_state and final:
+        save_state(job.save_state, final[0])
+        written.append(job.save_state)
+    return written
+
+
+def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
+                  progress: Callable[[int, int], None] | None, stdout: BinaryIO | None,
+                  sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
+                  ) -> list[str]:
+    spec = r.spec
     total = sum(r.emit) // job.motion_blur
     if progress:
         progress(0, total)
     written: list[str] = []
     if spec.kind in ("gif", "sequence", "video"):
-        writer = _frame_writer(job, r)
+        writer = _frame_writer(job, r, sequence_writer)
         with writer:  # each frame is encoded while the next is drawn
             for i, arr in enumerate(frames_iter, 1):
                 writer.add(arr)
@@ -409,11 +524,14 @@ def _to_stdout(stdout: BinaryIO, spec: output.OutputSpec, frames: Iterable[np.nd
         raise OutputError(f"cannot write to standard output: {e.strerror or e}") from None
 
 
-def _frame_writer(job: RenderJob, r: ResolvedJob) -> output.FrameWriter:
+def _frame_writer(job: RenderJob, r: ResolvedJob,
+                  sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
+                  ) -> output.FrameWriter:
     if r.spec.kind == "gif":
         return output.GifWriter(r.spec.target, r.fps)
     if r.spec.kind == "sequence":
-        return output.SequenceWriter(r.spec.target)
+        # numbered by global frame, so shards and ranges never overwrite each other
+        return sequence_writer(r.spec.target, first=r.outputs[0].frame)
     from shadertoy_cli.media.video import VideoWriter
 
     assert r.video is not None

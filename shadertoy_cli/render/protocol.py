@@ -6,7 +6,7 @@ raw message (``send_bytes``), which costs no pickling, and the parent's
 :meth:`~shadertoy_cli.render.worker.Worker.receive` puts them in ``data``.
 
 A job is answered by ``Compiled``, then one ``Frame`` / ``Drawn`` / ``Block`` per item sent
-back, then ``Done``; or, at any point, by ``Failed``, which carries the exception itself (a
+back, then (for a ``FramesRequest`` with ``keep_state``) one ``BufferState``, then ``Done``; or, at any point, by ``Failed``, which carries the exception itself (a
 :class:`ShadertoyError` pickles with its class and place). ``InfoRequest`` is answered by
 ``Info``; ``WarmUp`` by nothing.
 """
@@ -44,6 +44,20 @@ class FramesRequest:
     #: a tile: (x, y, full width, full height), with ``size`` the tile's size and y down from the
     #: top; fragCoord and iResolution are those of the full image (render/tiles.py plans these)
     tile: tuple[int, int, int, int] | None = None
+    #: start the buffers from this state (an earlier job's ``BufferState``), not from zero
+    start: "BufferState | None" = None
+    #: after the last frame, send the buffers back as a ``BufferState`` (before ``Done``)
+    keep_state: bool = False
+
+
+@dataclass(frozen=True)
+class BufferState:
+    """Every buffer's and Cube A's front texture, as :meth:`Renderer.buffer_state
+    <shadertoy_cli.render.gl.Renderer.buffer_state>` reads them: what the next frame reads.
+    Goes in with a ``FramesRequest`` (``start``) and comes back after its frames (``keep_state``);
+    :mod:`shadertoy_cli.render.state` saves it to a file."""
+
+    buffers: dict = field(repr=False)
 
 
 @dataclass(frozen=True)
@@ -142,4 +156,4 @@ class Failed:
 #: replies followed by a raw message of bytes (their ``data``)
 WITH_DATA = (Frame, Block)
 
-Reply = Union[Compiled, Frame, Drawn, Block, Done, Info, Failed]
+Reply = Union[Compiled, Frame, Drawn, Block, BufferState, Done, Info, Failed]

@@ -30,9 +30,9 @@ from dataclasses import replace
 from typing import Any
 
 from shadertoy_cli.errors import RenderTimeout, ShadertoyError
-from shadertoy_cli.render.protocol import (WITH_DATA, Block, Compiled, Done, Drawn, Failed,
-                                           Frame, FramesRequest, Info, InfoRequest, Reply,
-                                           Request, SoundRequest, WarmUp)
+from shadertoy_cli.render.protocol import (WITH_DATA, Block, BufferState, Compiled, Done,
+                                           Drawn, Failed, Frame, FramesRequest, Info,
+                                           InfoRequest, Reply, Request, SoundRequest, WarmUp)
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
 RUN_AHEAD_BYTES = 32 << 20
@@ -116,15 +116,34 @@ def _die_with_parent(parent: int) -> None:
         os._exit(0)
 
 
+#: the signals the CLI handles (Ctrl-C, hang-up, SIGTERM): blocked while a worker starts
+_PARENT_SIGNALS = {signal.SIGINT, signal.SIGHUP, signal.SIGTERM}
+
+
+def _block(signals: set[signal.Signals]) -> set[int | signal.Signals] | None:
+    """Block ``signals`` in this thread (POSIX); the mask before, to give back to _unblock."""
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - Windows
+        return None
+    return signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+
+
+def _unblock(mask: set[int | signal.Signals] | None) -> None:
+    if mask is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+
+
 def serve(conn: Any, parent: int) -> None:
     """The worker process: serve jobs until the pipe closes. Owns the process's GL context."""
-    _die_with_parent(parent)
     # A terminal sends Ctrl-C and hang-up to the whole process group: the parent handles
     # them and stops us. SIGTERM, sent to a process, ends this one as it ends any (a forked
-    # child would otherwise run the parent's Python handler).
+    # child would otherwise run the parent's Python handler). They arrive blocked (see
+    # Worker): set our own dispositions first, then let them in.
     for sig in (signal.SIGINT, signal.SIGHUP):
         signal.signal(sig, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _PARENT_SIGNALS)
+    _die_with_parent(parent)
     faulthandler.disable()  # a crash is reported by the parent, in one line
     from shadertoy_cli.render.gl import create_context
 
@@ -174,6 +193,8 @@ def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None
     region = None if job.tile is None else (job.tile[0], job.tile[1]) + job.size
     with Renderer(job.shader, full, float_output=job.float_output, zero_init=job.zero_init,
                   ctx=ctx, stand_in=job.stand_in, cube_size=job.cube_size, region=region) as r:
+        if job.start is not None:
+            r.load_buffer_state(job.start.buffers)
         r.finish()
         out.send(Compiled(context_s, time.perf_counter() - t0))
         out.flush()  # in the parent's hands before drawing starts: its deadline is its own
@@ -190,6 +211,8 @@ def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None
             arr = r.read()  # a fresh array: the outbox may hold it while we draw on
             t3 = time.perf_counter()
             out.send(Frame(t2 - t1, t3 - t2), memoryview(arr).cast("B"))
+        if job.keep_state:
+            out.send(BufferState(r.buffer_state()))
     out.send(Done())
 
 
@@ -223,9 +246,14 @@ class Worker:
         # context there (PyAV, after a video was written or read) waits forever for threads
         # that only the parent has. Frozen objects are out of reach of the child's collector.
         gc.freeze()
+        # The child starts with the signals the parent handles blocked, until it has set its
+        # own: else a SIGTERM in between (multiprocessing's exit sends one to a daemon child)
+        # runs the parent's Python handler there, which prints a traceback.
+        mask = _block(_PARENT_SIGNALS)
         try:
             self.proc.start()
         finally:
+            _unblock(mask)
             gc.unfreeze()
         child.close()
         #: a job is in flight: replies are still to come
