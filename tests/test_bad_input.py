@@ -403,3 +403,29 @@ def test_the_fixture_json_is_what_the_cases_expect():
     data = json.loads((SITE / "multipass_api.json").read_text())
     srcs = [i.get("src") for rp in data["Shader"]["renderpass"] for i in rp["inputs"]]
     assert "/media/a/3083c722c0c738cad0f468383167a0d246f91af2bfa373e9c5c094fb8c8413e0.png" in srcs
+
+
+def test_a_gl_worker_starts_with_the_parents_signals_blocked():
+    """Found by this harness: a CLI that fails at once exits while its GL worker is starting;
+    a SIGTERM reaching the worker before it had set its own dispositions ran the parent's
+    handler there (cli/signals.py) and printed a "Signalled: 15" traceback. The worker now
+    starts with SIGINT, SIGHUP and SIGTERM blocked and lets them in once its own are set."""
+    code = """
+import signal
+from shadertoy_cli.render import worker
+
+def report(conn, parent):  # in place of serve: what the child starts with
+    conn.send(sorted(int(s) for s in signal.pthread_sigmask(signal.SIG_BLOCK, [])))
+
+worker.serve = report
+w = worker.Worker()
+print(w.conn.recv())
+w.proc.join(10)
+print(sorted(int(s) for s in signal.pthread_sigmask(signal.SIG_BLOCK, [])))
+"""
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 0, p.stderr
+    child, parent = (json.loads(line) for line in p.stdout.splitlines())
+    assert {int(signal.SIGINT), int(signal.SIGHUP), int(signal.SIGTERM)} <= set(child)
+    assert parent == []  # the parent's mask is given back
