@@ -44,13 +44,33 @@ def frames_in(folder: Path) -> dict[str, bytes]:
 
 def started_since(before: set[int]) -> set[int]:
     """Processes below this one that were not there before, less those that live as long as
-    this process: Python's resource tracker, and this process's own GL worker."""
+    this process (Python's resource tracker and multiprocessing's fork server, started by the
+    first cluster that needs them, and this process's own GL worker) and exited ones not yet
+    reaped."""
     from shadertoy_cli.render import worker as api
 
     own = api._shared.proc.pid if api._shared is not None else None
-    return {p.pid for p in psutil.Process().children(recursive=True)
-            if p.pid not in before and p.pid != own
-            and "resource_tracker" not in " ".join(p.cmdline())}
+    out = set()
+    for p in psutil.Process().children(recursive=True):
+        try:
+            if p.pid in before or p.pid == own or p.status() == psutil.STATUS_ZOMBIE:
+                continue
+            cmd = " ".join(p.cmdline())
+        except psutil.NoSuchProcess:
+            continue
+        if "resource_tracker" not in cmd and "forkserver" not in cmd:
+            out.add(p.pid)
+    return out
+
+
+def describe(pids: set[int]) -> list[str]:
+    out = []
+    for pid in pids:
+        try:
+            out.append(f"{pid}: {' '.join(psutil.Process(pid).cmdline())}")
+        except psutil.NoSuchProcess:
+            out.append(f"{pid}: (gone)")
+    return out
 
 
 def all_gone(before: set[int]) -> bool:
@@ -69,7 +89,7 @@ def cluster():
                                   silence_logs=logging.CRITICAL,
                                   env={"LP_NUM_THREADS": "1"}) as c:
         yield c
-    assert all_gone(before), f"processes left running: {started_since(before)}"
+    assert all_gone(before), f"processes left running: {describe(started_since(before))}"
 
 
 @pytest.fixture(scope="module")
@@ -260,7 +280,7 @@ def test_workers_starts_and_stops_a_local_cluster(shader_file, tmp_path):
             "--workers", "2")
     assert r.exit_code == 0, r.output
     assert frames_in(farm) == frames_in(one)
-    assert all_gone(before), f"processes left running: {started_since(before)}"
+    assert all_gone(before), f"processes left running: {describe(started_since(before))}"
 
 
 def test_golden_check_on_the_cluster_reports_as_one_process(cluster, tmp_path, monkeypatch):
