@@ -77,6 +77,7 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
             yield client
         return
     n = workers or 1
+    before = _children()
     cluster = distributed.LocalCluster(
         n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
         dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL, env=local_env(n))
@@ -86,3 +87,35 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
             yield client
     finally:
         cluster.close()
+        _end_stragglers(before)
+
+
+def _children() -> set[int]:
+    import psutil  # a dependency of distributed
+
+    return {p.pid for p in psutil.Process().children(recursive=True)}
+
+
+def _end_stragglers(before: set[int], grace: float = 5.0) -> None:
+    """End the worker processes a closed local cluster left behind (a nanny's worker can outlive
+    ``close()`` on a loaded machine): nothing we started may be left running. Processes that
+    live as long as this one (multiprocessing's resource tracker and fork server) stay."""
+    import psutil
+
+    left = []
+    for p in psutil.Process().children(recursive=True):
+        try:
+            if p.pid in before:
+                continue
+            cmd = " ".join(p.cmdline())
+        except psutil.Error:
+            continue
+        if "resource_tracker" not in cmd and "forkserver" not in cmd:
+            left.append(p)
+    for p in left:
+        with contextlib.suppress(psutil.Error):
+            p.terminate()
+    _, alive = psutil.wait_procs(left, timeout=grace)
+    for p in alive:
+        with contextlib.suppress(psutil.Error):
+            p.kill()
