@@ -37,7 +37,7 @@ def render_case(case: Case, timeout: float | None = None) -> list[np.ndarray]:
     """Every frame of ``case`` (one compile); raises the renderer's errors."""
     from shadertoy_cli.render.api import DEFAULT_TIMEOUT, render_frames
     from shadertoy_cli.render.plan import needs_history
-    from shadertoy_cli.render.job import check_history
+    from shadertoy_cli.render.plan import check_history
     from shadertoy_cli.shader import load_shader
 
     shader = load_shader(case.shader)

@@ -27,7 +27,7 @@ from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, 
                                       iter_frames, render_sound_blocks)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
-from shadertoy_cli.render.plan import needs_history, plan_frames
+from shadertoy_cli.render.plan import check_history, needs_history, plan_frames
 from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
                                         save_state)
 from shadertoy_cli.shader import Shader, input_files, load_shader
@@ -141,24 +141,6 @@ def _check_options(job: RenderJob) -> None:
             mouse_uniform(job.mouse)
         except ValueError as e:
             raise UsageError(f"--mouse: {e}") from None
-
-
-def check_history(shader: Shader, frames: list[FrameInputs], stateful: bool,
-                  start: int = 0, states_hint: bool = True) -> None:
-    """A shader with buffers is simulated from frame 0 (or from a saved state at ``start``):
-    refuse a frame whose history would be over :data:`MAX_FRAMES` frames, before any of it is
-    planned."""
-    if not stateful or not frames:
-        return
-    last = max(f.frame for f in frames)
-    if last - start >= MAX_FRAMES:
-        t = max(frames, key=lambda f: f.frame)
-        since = "frame 0" if not start else f"the saved state at frame {start}"
-        raise UsageError(f"frame {last} (iTime {t.time:g} s at {t.fps:g} fps) of a shader with "
-                         f"buffers needs {last - start + 1} frames simulated from {since}; at "
-                         f"most {MAX_FRAMES} (iTime {(start + MAX_FRAMES - 1) / t.fps:g} s at "
-                         "this fps" + ("; --save-state and --resume-state go further in steps)"
-                                       if states_hint else ")"), path=shader.path)
 
 
 def resolve(job: RenderJob) -> ResolvedJob:

@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Generic, Sequence, TypeVar
 
-from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.errors import UsageError
+from shadertoy_cli.frame import MAX_FRAMES, FrameInputs
 from shadertoy_cli.manifest import KeyEvent, MouseEvent, ShaderManifest
 from shadertoy_cli.shader import Shader
 
@@ -179,3 +180,21 @@ def apply_script(manifest: ShaderManifest | None, frames: list[FrameInputs]) -> 
             kw["keyboard"] = shared.setdefault(k, k)
         out.append(replace(f, **kw))
     return out
+
+
+def check_history(shader: Shader, frames: list[FrameInputs], stateful: bool,
+                  start: int = 0, states_hint: bool = True) -> None:
+    """A shader with buffers is simulated from frame 0 (or from a saved state at ``start``):
+    refuse a frame whose history would be over :data:`MAX_FRAMES` frames, before any of it is
+    planned."""
+    if not stateful or not frames:
+        return
+    last = max(f.frame for f in frames)
+    if last - start >= MAX_FRAMES:
+        t = max(frames, key=lambda f: f.frame)
+        since = "frame 0" if not start else f"the saved state at frame {start}"
+        raise UsageError(f"frame {last} (iTime {t.time:g} s at {t.fps:g} fps) of a shader with "
+                         f"buffers needs {last - start + 1} frames simulated from {since}; at "
+                         f"most {MAX_FRAMES} (iTime {(start + MAX_FRAMES - 1) / t.fps:g} s at "
+                         "this fps" + ("; --save-state and --resume-state go further in steps)"
+                                       if states_hint else ")"), path=shader.path)
