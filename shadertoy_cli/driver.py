@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import re
 
-from shadertoy_cli.glsl import Insertion, Token, builtin_zero, tokenize
+from shadertoy_cli.glsl import Insertion, Token, builtin_zero, expression_end, tokenize
 
 #: Names WebGL2 accepts that Mesa refuses, or takes for its own built-ins (measured by
 #: declaring each candidate as a variable and as a function in both compilers).
@@ -132,19 +132,7 @@ def _open(toks: list[Token], i: int) -> int | None:
 
 
 def _skip_expression(toks: list[Token], k: int) -> int:
-    level = 0
-    while k < len(toks):
-        x = toks[k].text
-        if x in "([{":
-            level += 1
-        elif x in ")]}":
-            if level == 0:
-                return k
-            level -= 1
-        elif level == 0 and x in (",", ";"):
-            return k
-        k += 1
-    return k
+    return expression_end(toks, k)
 
 
 def _type_names(toks: list[Token]) -> set[str]:

@@ -94,6 +94,24 @@ def blank_text(text: str) -> str:
     return "\n".join(" " * len(x) for x in text.split("\n"))
 
 
+def expression_end(toks: list[Token], k: int) -> int:
+    """The index of the ``,``, ``;`` or unmatched closing bracket that ends the expression
+    starting at token ``k`` (``len(toks)`` if none does)."""
+    level = 0
+    while k < len(toks):
+        x = toks[k].text
+        if x in "([{":
+            level += 1
+        elif x in ")]}":
+            if level == 0:
+                return k
+            level -= 1
+        elif level == 0 and x in (",", ";"):
+            return k
+        k += 1
+    return k
+
+
 def blank_comments(code: str) -> str:
     """``code`` with every comment replaced by spaces: lines, columns and length are kept, so
     an offset in the result is an offset in ``code``. An unclosed ``/*`` runs to the end."""
@@ -413,20 +431,7 @@ class _ZeroInit:
                 pass
 
     def skip_initializer(self, j: int) -> int:
-        toks = self.toks
-        level = 0
-        while j < len(toks):
-            x = toks[j].text
-            if x in "([{":
-                level += 1
-            elif x in ")]}":
-                if level == 0:
-                    return j
-                level -= 1
-            elif level == 0 and x in (",", ";"):
-                return j
-            j += 1
-        return j
+        return expression_end(self.toks, j)
 
     def parse_struct(self, j: int, skip: bool = False, depth: int = 0,
                      pending: list | None = None) -> int | None:

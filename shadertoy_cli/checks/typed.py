@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from shadertoy_cli.checks.analysis import Analysis
-from shadertoy_cli.glsl import Token, builtin_zero, tokenize
+from shadertoy_cli.glsl import Token, builtin_zero, expression_end, tokenize
 
 _QUALIFIERS = {"const", "highp", "mediump", "lowp", "in", "out", "inout", "uniform", "flat",
                "smooth", "centroid", "invariant", "precise"}
@@ -266,19 +266,7 @@ def typer_of(a: Analysis) -> Typer:
 
 
 def _skip(toks: list[Token], k: int) -> int:
-    level = 0
-    while k < len(toks):
-        x = toks[k].text
-        if x in "([{":
-            level += 1
-        elif x in ")]}":
-            if level == 0:
-                return k
-            level -= 1
-        elif level == 0 and x in (",", ";"):
-            return k
-        k += 1
-    return k
+    return expression_end(toks, k)
 
 
 def _operand_end(toks: list[Token], k: int, stop_colon: bool) -> int:

@@ -480,15 +480,25 @@ class FrameWriter:
             self._thread.join()
 
     def close(self) -> None:
-        """Encode what is queued, then write the output."""
-        self._stop()
-        self._raise()
-        self._finish()
+        """Encode what is queued, then write the output; on a failure, remove what this
+        writer had begun (:meth:`_discard`)."""
+        try:
+            self._stop()
+            self._raise()
+            self._finish()
+        except BaseException:
+            self._discard()
+            raise
 
     def abort(self) -> None:
-        """Stop without writing anything more (what is queued is dropped)."""
+        """Stop without writing anything more (what is queued is dropped), and remove what
+        this writer had begun."""
         self._aborted = True
         self._stop()
+        self._discard()
+
+    def _discard(self) -> None:
+        """Remove what a failed or aborted output had begun (nothing, by default)."""
 
     def __enter__(self) -> "FrameWriter":
         return self
@@ -599,16 +609,6 @@ class GifWriter(FrameWriter):
             self._file.discard()
         remove_empty(self._made)
 
-    def close(self) -> None:
-        try:
-            super().close()
-        except BaseException:
-            self._discard()
-            raise
-
-    def abort(self) -> None:
-        super().abort()
-        self._discard()
 
 
 def gif_frame_bytes(image, offset: tuple[int, int] = (0, 0), delay_ms: int = 0) -> list[bytes]:
@@ -695,16 +695,6 @@ class SequenceWriter(FrameWriter):
         if not self.written:
             remove_empty(self._made)
 
-    def close(self) -> None:
-        try:
-            super().close()
-        except BaseException:
-            self._discard()
-            raise
-
-    def abort(self) -> None:
-        super().abort()
-        self._discard()
 
 
 def write_raw(stream: BinaryIO, arr: np.ndarray) -> None:

@@ -351,10 +351,6 @@ class VideoWriter(FrameWriter):
         self._file.commit()  # renames the finished file into place
         self.written.append(self.path)
 
-    def abort(self) -> None:
-        super().abort()
-        self._discard()
-
     def _discard(self) -> None:
         """Close the container without finishing it and remove the temporary file."""
         container = getattr(self, "_container", None)
