@@ -14,9 +14,10 @@
    the GIF of the same frames beside it.
 7. A 16384x16384 tiled PNG: peak memory of the render's processes against the image's RGBA8
    size (bar 1.5x).
-8. The render farm (bench/bench_farm.py, needs the [cluster] extra): 120 frames through a
-   one-worker Dask cluster against one process (the bar is 1.15x), two one-thread workers
-   against one two-thread worker, and the per-frame costs docs/scaling.md builds on.
+8. The render farm (bench/bench_farm.py, needs the [cluster] extra): the whole command of 120
+   frames with `--workers 1` against the one-process command (the bar is 1.15x), two
+   one-thread workers against one two-thread worker, and the per-frame costs docs/scaling.md
+   builds on.
 
 Prints a report; `--json PATH` also writes the numbers.
 """
@@ -427,12 +428,18 @@ def main() -> int:
               f"({'ok' if r['ratio'] <= 1.5 else 'OVER the 1.5x bar'})")
     if "farm" in report:
         r = report["farm"]
+        c, w = r["command"], r["warm"]
         ok &= r["overhead_ratio"] <= 1.15 and r["identical_output"]
-        print(f"farm, {r['frames']} frames through --workers 1 (warm): {r['overhead_ratio']:.2f}x "
-              f"one process ({'ok' if r['overhead_ratio'] <= 1.15 else 'OVER the 1.15x bar'}); "
-              f"the whole command {r['command_ratio']:.2f}x (cluster start-up included); two "
-              "1-thread workers against one 2-thread worker: "
-              f"{r['two_workers_1_thread_vs_one_worker_2_threads']:.2f}x the time")
+        print(f"farm, {r['frames']} frames, the whole command with --workers 1: "
+              f"{r['overhead_ratio']:.2f}x the one-process command "
+              f"({'ok' if r['overhead_ratio'] <= 1.15 else 'OVER the 1.15x bar'}; median of "
+              f"{c['pairs']} interleaved pairs, {c['workers1_vs_single_range'][0]:.2f}x to "
+              f"{c['workers1_vs_single_range'][1]:.2f}x; load average "
+              f"{c['loadavg_before_after'][0][0]} -> {c['loadavg_before_after'][1][0]}); "
+              f"--workers 2 {c['workers2_vs_workers1']:.2f}x --workers 1")
+        print(f"farm, warm clusters: one worker process {w['one_worker_process_vs_single']:.2f}x "
+              "one process; two 1-thread workers against one 2-thread worker: "
+              f"{w['two_workers_1_thread_vs_one_worker_2_threads']:.2f}x the time")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2, default=float))
     return 0 if ok else 1

@@ -1,12 +1,13 @@
 """The render farm's costs, as ratios measured in one run (`make bench`; `--skip farm` leaves it
 out). docs/scaling.md reports and uses them.
 
-1. Overhead: 120 frames of the draw-heavy shader (shaders/marcher.glsl, 640x360, PNG sequence)
-   through a one-worker local cluster against the single-process render, both warm (the
-   cluster already started, as `--cluster` finds it), in interleaved runs: the median of the
-   runs' ratios, since other tenants' load drifts. The bar is 1.15x. The whole command with
-   `--workers 1` (starting and stopping the cluster) is timed too.
-2. On this machine's two cores: two workers with one llvmpipe thread each
+1. Overhead, the bar: the whole `shadertoy render ... --workers 1` command (120 frames of the
+   draw-heavy shaders/marcher.glsl, 640x360, PNG sequence; Dask imported, the local cluster
+   started and stopped) against the same command without it, as processes, in interleaved
+   pairs: the median of the pairs' ratios, since other tenants' load drifts. The bar is 1.15x.
+   `--workers 2` runs in the same rounds.
+2. Warm clusters (already started, as `--cluster` finds one): one worker process against one
+   process; on this machine's two cores, two workers with one llvmpipe thread each
    (LP_NUM_THREADS=1) against one worker with two threads.
 3. Per-frame costs: the draw and readback in a worker, the transfer of a frame from a worker
    to the client (as pixels, and as the PNG file a worker encodes for a sequence), the PNG and
@@ -16,6 +17,7 @@ out). docs/scaling.md reports and uses them.
 from __future__ import annotations
 
 import logging
+import os
 import statistics
 import subprocess
 import sys
@@ -103,54 +105,90 @@ def _costs(address: str) -> dict:
             "gif_encode_ms": 1000 * gif, "bytes_per_frame": int(np.asarray(arrs[0]).nbytes)}
 
 
-def _command(args: list[str]) -> float:
+def _command(args: list[str], env: dict[str, str]) -> float:
     shadertoy = str(Path(sys.executable).parent / "shadertoy")
     t0 = time.perf_counter()
-    subprocess.run([shadertoy, *args], check=True, capture_output=True)
+    subprocess.run([shadertoy, *args], check=True, capture_output=True, env=env)
     return time.perf_counter() - t0
 
 
-def bench_farm(reps: int = 5) -> dict:
+def _median_ratio(runs: dict[str, list[float]], a: str, b: str) -> float:
+    """The median of the interleaved rounds' ratios a/b."""
+    return statistics.median(x / y for x, y in zip(runs[a], runs[b]))
+
+
+def _load() -> list[float]:
+    return [round(x, 2) for x in os.getloadavg()]
+
+
+def bench_commands(tmp: Path, pairs: int = 7) -> dict:
+    """The whole commands, in interleaved rounds (one process, --workers 1, --workers 2)."""
+    env = dict(os.environ)
+    # as an installed package runs: its modules' bytecode cached (the warm-up round writes it)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    base = ["render", str(SHADER), "--size", f"{SIZE[0]}x{SIZE[1]}", "--frames", str(FRAMES)]
+    variants = {"single": [], "workers1": ["--workers", "1"], "workers2": ["--workers", "2"]}
+    runs: dict[str, list[float]] = {k: [] for k in variants}
+    load = [_load()]
+    for rnd in range(pairs + 1):  # the first round warms the page cache and bytecode
+        for name, extra in variants.items():
+            out = tmp / f"cmd-{name}"
+            out.mkdir(exist_ok=True)
+            for p in out.glob("*.png"):
+                p.unlink()
+            dt = _command(base + ["-o", str(out / "%04d.png")] + extra, env)
+            if rnd:
+                runs[name].append(dt)
+    load.append(_load())
+    same = all(frames == _frames(tmp / "cmd-single") for frames in
+               (_frames(tmp / "cmd-workers1"), _frames(tmp / "cmd-workers2")))
+    return {"runs_s": runs, "median_s": {k: statistics.median(v) for k, v in runs.items()},
+            "pairs": pairs, "loadavg_before_after": load, "identical_output": same,
+            "workers1_vs_single": _median_ratio(runs, "workers1", "single"),
+            "workers1_vs_single_range": [min(x / y for x, y in zip(runs["workers1"],
+                                                                    runs["single"])),
+                                         max(x / y for x, y in zip(runs["workers1"],
+                                                                   runs["single"]))],
+            "workers2_vs_workers1": _median_ratio(runs, "workers2", "workers1")}
+
+
+def _frames(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.glob("*.png"))}
+
+
+def bench_farm(reps: int = 5, pairs: int = 7) -> dict:
     import distributed  # noqa: F401  (the [cluster] extra)
 
     out: dict = {"frames": FRAMES, "size": f"{SIZE[0]}x{SIZE[1]}", "shader": SHADER.name}
-    with tempfile.TemporaryDirectory() as d, _cluster(1, None) as one, \
-            _cluster(2, "1") as two:
+    with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
-        for name in ("single", "w1", "w2"):
-            (tmp / name).mkdir()
-        runs: dict[str, list[float]] = {"single": [], "workers1": [], "workers2": []}
-        # warm: the single process's GL worker, each Dask worker's GL worker
-        _render(tmp / "single")
-        _render(tmp / "w1", cluster=one.scheduler_address)
-        _render(tmp / "w2", cluster=two.scheduler_address)
-        for _ in range(reps):  # interleaved, so drift in the machine's load hits all alike
-            runs["single"].append(_render(tmp / "single"))
-            runs["workers1"].append(_render(tmp / "w1", cluster=one.scheduler_address))
-            runs["workers2"].append(_render(tmp / "w2", cluster=two.scheduler_address))
-        same = all((tmp / "single" / p.name).read_bytes() == p.read_bytes()
-                   for p in (tmp / "w2").glob("*.png"))
-        # the median of each interleaved run's ratio: other tenants' load drifts between runs
-        def ratio(a: str, b: str) -> float:
-            return statistics.median(x / y for x, y in zip(runs[a], runs[b]))
-
-        out.update({
-            "seconds": {k: min(v) for k, v in runs.items()}, "runs_s": runs,
-            "identical_output": same,
-            "overhead_ratio": ratio("workers1", "single"),
-            "two_workers_1_thread_vs_one_worker_2_threads": ratio("workers2", "workers1"),
-            "costs": _costs(one.scheduler_address),
-        })
-        # the whole command: starting and stopping a local cluster included
-        args = ["render", str(SHADER), "-o", str(tmp / "single" / "%04d.png"),
-                "--size", f"{SIZE[0]}x{SIZE[1]}", "--frames", str(FRAMES)]
-        cmd: dict[str, list[float]] = {"single": [], "workers1": []}
-        for _ in range(3):
-            cmd["single"].append(_command(args))
-            cmd["workers1"].append(_command(args + ["--workers", "1"]))
-        out["command_s"] = cmd
-        out["command_ratio"] = statistics.median(
-            w / s for w, s in zip(cmd["workers1"], cmd["single"]))
+        out["command"] = bench_commands(tmp, pairs)
+        out["overhead_ratio"] = out["command"]["workers1_vs_single"]
+        out["identical_output"] = out["command"]["identical_output"]
+        with _cluster(1, None) as one, _cluster(2, "1") as two:
+            for name in ("single", "w1", "w2"):
+                (tmp / name).mkdir()
+            runs: dict[str, list[float]] = {"single": [], "workers1": [], "workers2": []}
+            # warm: the single process's GL worker, each Dask worker's GL worker
+            _render(tmp / "single")
+            _render(tmp / "w1", cluster=one.scheduler_address)
+            _render(tmp / "w2", cluster=two.scheduler_address)
+            load = [_load()]
+            for _ in range(reps):  # interleaved, so drift in the machine's load hits all alike
+                runs["single"].append(_render(tmp / "single"))
+                runs["workers1"].append(_render(tmp / "w1", cluster=one.scheduler_address))
+                runs["workers2"].append(_render(tmp / "w2", cluster=two.scheduler_address))
+            load.append(_load())
+            same = all(_frames(tmp / "single") == _frames(tmp / n) for n in ("w1", "w2"))
+            out["warm"] = {
+                "seconds": {k: min(v) for k, v in runs.items()}, "runs_s": runs,
+                "loadavg_before_after": load, "identical_output": same,
+                "one_worker_process_vs_single": _median_ratio(runs, "workers1", "single"),
+                "two_workers_1_thread_vs_one_worker_2_threads": _median_ratio(
+                    runs, "workers2", "workers1"),
+            }
+            out["identical_output"] &= same
+            out["costs"] = _costs(one.scheduler_address)
     return out
 
 

@@ -3,6 +3,7 @@ those of one process, bit for bit, whatever the workers do (real GL in every wor
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import signal
@@ -281,6 +282,74 @@ def test_workers_starts_and_stops_a_local_cluster(shader_file, tmp_path):
     assert r.exit_code == 0, r.output
     assert frames_in(farm) == frames_in(one)
     assert all_gone(before), f"processes left running: {describe(started_since(before))}"
+
+
+def test_one_local_worker_runs_in_this_process(shader_file, tmp_path, monkeypatch):
+    """--workers 1: the Dask worker in this process (no worker process, no socket), drawing with
+    this process's GL worker; the frames are those of one process."""
+    import shadertoy_cli.farm.cluster as cluster_mod
+    from shadertoy_cli.render import worker as api
+
+    p = shader_file(WAVES)
+    one, farm = tmp_path / "one", tmp_path / "farm"
+    one.mkdir()
+    farm.mkdir()
+    assert run("render", p, "-o", one / "%02d.png", "--size", "16x8", "--frames", "6"
+               ).exit_code == 0
+    seen = []
+    real = cluster_mod._in_process_cluster
+
+    def watched(distributed):  # what the cluster looks like while the render runs
+        with real(distributed) as client:
+            seen.append((client.scheduler.address, set(client.run(os.getpid).values())))
+            yield client
+    monkeypatch.setattr(cluster_mod, "_in_process_cluster", contextlib.contextmanager(watched))
+    before = started_since(set())
+    r = run("render", p, "-o", farm / "%02d.png", "--size", "16x8", "--frames", "6",
+            "--workers", "1")
+    assert r.exit_code == 0, r.output
+    assert frames_in(farm) == frames_in(one)
+    [(address, pids)] = seen
+    assert address.startswith("inproc://") and pids == {os.getpid()}
+    assert api._shared is not None and api._shared.alive()  # the GL worker kept, as one process
+    assert all_gone(before), f"processes left running: {describe(started_since(before))}"
+
+
+def test_sigterm_stops_a_one_worker_render_at_once(shader_file, tmp_path):
+    """A render stopped mid-task (SIGTERM) ends the task being drawn on the in-process worker
+    instead of waiting for it: the process exits promptly, leaving no output and no process."""
+    import subprocess
+
+    p = shader_file(SLOW)
+    cmd = [sys.executable, "-m", "shadertoy_cli", "render", str(p), "-o",
+           str(tmp_path / "%04d.png"), "--size", "320x180", "--frames", "1000", "--chunk",
+           "1000", "--workers", "1"]
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        children: list = []
+        while time.monotonic() < deadline:  # until its GL worker is drawing the one task
+            children = psutil.Process(proc.pid).children(recursive=True)
+            busy = sum(c.cpu_times().user for c in children if c.is_running())
+            if busy > 1.5:  # past the context and compile (~0.2 s)
+                break
+            time.sleep(0.1)
+        assert proc.poll() is None and children
+        proc.send_signal(signal.SIGTERM)
+        t0 = time.monotonic()
+        rest = proc.communicate(timeout=60)[1]
+        took = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 128 + signal.SIGTERM, rest.decode()
+    assert b"terminated by SIGTERM" in rest
+    assert took < 20, took  # the 1000-frame task takes a minute or more here
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["shader.glsl"]
+    gone, alive = psutil.wait_procs(children, timeout=20)
+    assert not alive, [c.pid for c in alive]
 
 
 def test_golden_check_on_the_cluster_reports_as_one_process(cluster, tmp_path, monkeypatch):

@@ -137,6 +137,7 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
     one a line (nothing else goes there; with -o - only the frames do).
     """
     from shadertoy_cli.render import job as jobs
+    from shadertoy_cli.farm.cluster import in_process
     from shadertoy_cli.render.worker import warm_up
 
     if time_ is not None and frame is not None:
@@ -148,11 +149,12 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
                                "cluster), not both")
     if chunk is not None and cluster is None and workers is None:
         raise click.UsageError("--chunk sizes the tasks of --cluster/--workers")
-    if cluster is None and workers is None:  # a farm draws elsewhere: no GL worker here
-        # every output draws with GL: make the context while the shader loads. After the
-        # imports, so the forked worker inherits numpy rather than importing it again
-        # (measured: forking before them cost 1.11x the wall time, 1.15x the CPU, on this
-        # 2-core machine)
+    if cluster is None and (workers is None or in_process(workers)):
+        # every output draws with GL here (a farm of worker processes draws elsewhere: no GL
+        # worker here; one in-process worker uses this process's): make the context while the
+        # shader loads (and Dask starts). After the imports, so the forked worker inherits
+        # numpy rather than importing it again (measured: forking before them cost 1.11x the
+        # wall time, 1.15x the CPU, on this 2-core machine)
         warm_up()
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,

@@ -60,10 +60,24 @@ def direct_to_workers() -> bool:
     return True if configured is None else bool(configured)
 
 
+def in_process(workers: int | None) -> bool:
+    """Whether ``--workers N`` runs its Dask worker in this process: for one worker, yes.
+
+    A local cluster of worker *processes* costs 2.4-3.6 s of wall time to start and stop on the
+    project's 2-core machine (a nanny and a worker process, each importing Dask; ~2 s of CPU),
+    which alone is a third of a 120-frame render; in this process it costs ~0.05 s
+    (docs/scaling.md, "Overhead"). Nothing is lost: GL runs in a GL worker process either way
+    (the render API's, kept for every task), and a crash of the Dask worker could only be a
+    crash of the client. Several workers stay processes: in one process they would share that
+    one GL worker, one task at a time."""
+    return workers is not None and workers <= 1
+
+
 @contextlib.contextmanager
 def open_client(address: str | None = None, workers: int | None = None) -> Iterator[Any]:
-    """A Dask client for ``address``, or for a local cluster of ``workers`` processes (one
-    thread each, on 127.0.0.1 only) that is closed with it."""
+    """A Dask client for ``address``, or for a local cluster of ``workers`` (one thread each)
+    that is closed with it: one worker runs in this process (:func:`in_process`, talking over
+    Dask's in-process transport, no socket), several run as processes on 127.0.0.1 only."""
     distributed = require_dask("--workers" if address is None else "--cluster")
     if address is not None:
         check_reachable(address)
@@ -77,6 +91,10 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
             yield client
         return
     n = workers or 1
+    if in_process(n):
+        with _in_process_cluster(distributed) as client:
+            yield client
+        return
     before = _children()
     cluster = distributed.LocalCluster(
         n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -88,6 +106,28 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
     finally:
         cluster.close()
         _end_stragglers(before)
+
+
+@contextlib.contextmanager
+def _in_process_cluster(distributed: Any) -> Iterator[Any]:
+    """A scheduler and one one-thread worker in this process, on Dask's in-process transport
+    (nothing listens on any socket), without a dashboard."""
+    from shadertoy_cli.render import worker as gl_workers
+
+    cluster = distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+        silence_logs=logging.CRITICAL)
+    try:
+        with distributed.Client(cluster, set_as_default=False) as client:
+            yield client
+    except BaseException:
+        # stopped early (an error, Ctrl-C, SIGTERM): a task may still be drawing on the
+        # worker's thread, and closing the worker waits for it. Ending the GL worker ends that
+        # task now (its next receive fails); the next render starts a fresh one.
+        gl_workers.drop_shared()
+        raise
+    finally:
+        cluster.close()
 
 
 def _children() -> set[int]:
