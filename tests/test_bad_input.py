@@ -190,6 +190,40 @@ CASES = [
                           "%)"),
     bad("pattern with two fields", "render", "{t}/ok.glsl", "-o", "{t}/f%04d%04d.png",
         code=USAGE, first="Error: '{t}/f%04d%04d.png': a frame-sequence pattern takes ..."),
+    # --- --state-every (issue 15): the states' pattern and where they apply -----------------
+    *[bad(f"--state-every {why}", "render", shader, "-o", "{t}/f%03d.png", "--size", "16x9",
+          "--frames", "0:4", *more, code=USAGE, first=msg)
+      for why, shader, more, msg in [
+          ("0", "{shaders}/game-of-life", ("--state-every", "0", "--save-state",
+                                            "{t}/s%03d.npz"),
+           "Error: --state-every must be at least 1 (a state every N frames), got 0"),
+          ("-3", "{shaders}/game-of-life", ("--state-every", "-3", "--save-state",
+                                             "{t}/s%03d.npz"),
+           "Error: --state-every must be at least 1 (a state every N frames), got -3"),
+          ("without --save-state", "{shaders}/game-of-life", ("--state-every", "2"),
+           "Error: --state-every N writes a state every N frames to --save-state's pattern: "
+           "add --save-state state-%06d.npz"),
+          ("with a plain --save-state", "{shaders}/game-of-life",
+           ("--state-every", "2", "--save-state", "{t}/s.npz"),
+           "Error: --state-every needs --save-state with one integer field for the frame "
+           "number, like state-%06d.npz; '{t}/s.npz' has none"),
+          ("with two fields", "{shaders}/game-of-life",
+           ("--state-every", "2", "--save-state", "{t}/s%03d-%03d.npz"),
+           "Error: '{t}/s%03d-%03d.npz': a frame-sequence pattern takes exactly one integer "
+           "field like %04d in its file name (write %% for a literal %)"),
+          ("missing, a --save-state pattern", "{shaders}/game-of-life",
+           ("--save-state", "{t}/s%03d.npz"),
+           "Error: --save-state {t}/s%03d.npz: a file name with an integer field is for a "
+           "state every N frames; add --state-every N, or give a plain file name"),
+          ("for a shader without buffers", "{t}/ok.glsl",
+           ("--state-every", "2", "--save-state", "{t}/s%03d.npz"),
+           "Error: --state-every: {t}/ok.glsl has no buffers, so there is no state to carry: "
+           "every frame stands alone (render any range directly with --frames A:B)"),
+          ("on a farm", "{shaders}/game-of-life",
+           ("--state-every", "2", "--save-state", "{t}/s%03d.npz", "--workers", "1"),
+           "Error: --state-every is not split across a farm yet: write the states without "
+           "--cluster/--workers, then render the segments from them"),
+      ]],
     bad("a 256-byte name", "render", "{t}/ok.glsl", "-o", "{t}/" + "a" * 252 + ".png",
         first="{t}/" + "a" * 252 + ".png: error: cannot write: the file name is 256 bytes "
               "long; the file system allows at most 255"),

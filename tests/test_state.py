@@ -169,3 +169,55 @@ def test_a_shader_without_buffers_has_no_state(shader_file, tmp_path):
     r = run("render", p, "-o", tmp_path / "x.png", "--save-state", tmp_path / "s.state")
     assert r.exit_code == 2 and "has no buffers, so there is no state to carry" in r.output
     assert not (tmp_path / "x.png").exists() and not (tmp_path / "s.state").exists()
+
+
+@pytest.mark.parametrize("shader", [LIFE, BLUR], ids=["game-of-life", "blur"])
+def test_a_state_every_n_frames_gives_the_segment_states_of_one_run(shader, tmp_path):
+    size = "64x36"
+    one, plain, resumed = tmp_path / "one", tmp_path / "plain", tmp_path / "resumed"
+    r = run("render", shader, "-o", one / "%03d.png", "--size", size, "--frames", "0:12",
+            "--state-every", 4, "--save-state", tmp_path / "state-%06d.npz")
+    assert r.exit_code == 0, r.output
+    states = [tmp_path / f"state-{n:06d}.npz" for n in (4, 8, 12)]
+    assert sorted(tmp_path.glob("*.npz")) == states
+    assert r.output.splitlines()[-3:] == [str(p) for p in states]  # listed with the frames
+    assert [st.load_state(p).frame for p in states] == [4, 8, 12]
+    # the frames are those of one uncut run, and the last state is its --save-state
+    r = run("render", shader, "-o", plain / "%03d.png", "--size", size, "--frames", "0:12",
+            "--save-state", tmp_path / "end.npz")
+    assert r.exit_code == 0, r.output
+    got, want = frames_in(one), frames_in(plain)
+    assert list(got) == list(want) == [f"{n:03d}.png" for n in range(12)]
+    assert all(np.array_equal(got[k], want[k]) for k in want)
+    end, last = st.load_state(tmp_path / "end.npz"), st.load_state(states[-1])
+    assert all(np.array_equal(end.buffers[k], last.buffers[k]) for k in end.buffers)
+    # a later run from the state at 8 draws frames 8-11 bit for bit as the one run did
+    r = run("render", shader, "-o", resumed / "%03d.png", "--size", size, "--frames", "8:12",
+            "--resume-state", states[1])
+    assert r.exit_code == 0, r.output
+    again = frames_in(resumed)
+    assert list(again) == [f"{n:03d}.png" for n in range(8, 12)]
+    assert all(np.array_equal(again[k], want[k]) for k in again)
+
+
+def test_states_are_taken_at_multiples_of_n_and_at_the_end(tmp_path):
+    from shadertoy_cli.render.checkpoints import state_frames
+
+    assert state_frames(frame_span(0, 12, fps=60.0), 4) == [4, 8, 12]
+    assert state_frames(frame_span(0, 10, fps=60.0), 4) == [4, 8, 10]
+    assert state_frames(frame_span(5, 9, fps=60.0), 4) == [8, 9]
+    assert state_frames(frame_span(0, 3, fps=60.0), 1) == [1, 2, 3]
+    # a still of frame 10 simulates frames 0-10: the states along the way, then the end
+    r = run("render", LIFE, "-o", tmp_path / "x.png", "--size", "16x9", "--frame", 10,
+            "--state-every", 4, "--save-state", tmp_path / "s%03d.npz")
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in tmp_path.glob("*.npz")) == ["s004.npz", "s008.npz",
+                                                               "s011.npz"]
+    # resumed from frame 4: states from there on
+    r = run("render", LIFE, "-o", tmp_path / "y.png", "--size", "16x9", "--frame", 10,
+            "--resume-state", tmp_path / "s004.npz", "--state-every", 3,
+            "--save-state", tmp_path / "t%03d.npz")
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in tmp_path.glob("t*.npz")) == ["t006.npz", "t009.npz",
+                                                                "t011.npz"]
+    assert np.array_equal(read_image(tmp_path / "x.png"), read_image(tmp_path / "y.png"))

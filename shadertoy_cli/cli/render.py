@@ -111,6 +111,11 @@ class BitrateType(click.ParamType):
 @click.option("--save-state", metavar="FILE",
               help="After the last frame, write the simulation's state (every buffer, Cube A, "
                    "the frame number) to FILE, for --resume-state (docs/scaling.md).")
+@click.option("--state-every", type=int, metavar="N",
+              help="With --save-state PATTERN (one integer field, like state-%06d.npz): also "
+                   "write a state every N frames (at each multiple of N, and at the end), "
+                   "numbered by the frame it continues at: the segment states for later "
+                   "--resume-state runs or a farm.")
 @click.option("--resume-state", metavar="FILE", multiple=True,
               type=click.Path(exists=True, dir_okay=False),
               help="Start the buffers from a state saved by --save-state instead of frame 0; "
@@ -127,7 +132,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
            no_zero_init: bool, media_dir: str | None, shader_id: str | None, codec: str | None,
            crf: float | None, bitrate: int | None, pix_fmt: str | None, audio_file: str | None,
            no_audio: bool, ssaa: int, ssaa_filter: str, tile: Any, motion_blur: int,
-           shutter: float, save_state: str | None, resume_state: tuple[str, ...],
+           shutter: float, save_state: str | None, state_every: int | None,
+           resume_state: tuple[str, ...],
            cluster: str | None, workers: int | None, chunk: int | None) -> None:
     """Render SHADER to an image, an animation, a video, a frame sequence or sound.
 
@@ -166,7 +172,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         codec=codec, crf=crf, bitrate=bitrate, pix_fmt=pix_fmt, audio=audio_file,
         no_audio=no_audio, ssaa=ssaa, ssaa_filter=ssaa_filter, tile=tile,
         motion_blur=motion_blur, shutter=shutter, save_state=save_state,
-        resume_state=resume_state, cluster=cluster, workers=workers, chunk=chunk,
+        state_every=state_every, resume_state=resume_state, cluster=cluster, workers=workers,
+        chunk=chunk,
     )
     written = jobs.run_render(job, progress=Progress(sys.stderr), stdout=sys.stdout.buffer,
                               note=lambda text: click.echo(text, err=True))

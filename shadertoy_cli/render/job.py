@@ -7,6 +7,7 @@ through a callback.
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import os
 import re
 from dataclasses import dataclass, replace
@@ -22,7 +23,7 @@ from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
                                  frame_count, frame_span, mouse_uniform, shard_bounds,
                                  single_frame, timeline)
-from shadertoy_cli.render import motion_blur, supersample, tiles
+from shadertoy_cli.render import checkpoints, motion_blur, supersample, tiles
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
                                       iter_frames, render_sound_blocks)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
@@ -86,6 +87,9 @@ class RenderJob:
     #: continue from these saved states: one run starts from the latest at or before its first
     #: frame; a farm also starts a segment at each later one
     resume_state: tuple[str, ...] = ()
+    #: with ``save_state`` a pattern (``state-%06d.npz``): also write a state every this many
+    #: frames, numbered by the frame it continues at (render/checkpoints.py)
+    state_every: int | None = None
     #: a running Dask scheduler to send the frames to (``tcp://host:8786``)
     cluster: str | None = None
     #: start a local Dask cluster of this many worker processes
@@ -156,7 +160,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
     if spec.kind == "wav":
         if (job.frames is not None or job.frame_range is not None or job.time is not None
                 or job.frame is not None or job.shard is not None or job.save_state
-                or job.resume_state or job.farmed):
+                or job.state_every is not None or job.resume_state or job.farmed):
             raise UsageError("a .wav output takes --duration (seconds of sound), not "
                              "--time/--frame/--frames/--shard/--save-state/--resume-state/"
                              "--cluster/--workers")
@@ -295,10 +299,13 @@ def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
             frames: list[FrameInputs]) -> tuple[tuple[SimState, ...], SimState | None]:
     """The states given with --resume-state (checked against this render), and the one the
     buffers start from: the latest at or before the first frame."""
+    checkpoints.check_options(job.state_every, job.save_state, farmed=job.farmed,
+                              tiled=job.tile is not None)
     if not (job.resume_state or job.save_state):
         return (), None
     if not needs_history(shader):
-        raise no_state_error(shader, "--resume-state" if job.resume_state else "--save-state")
+        raise no_state_error(shader, "--resume-state" if job.resume_state else
+                             "--state-every" if job.state_every else "--save-state")
     if len(job.resume_state) > 1 and not job.farmed:
         raise UsageError("several --resume-state files start segments side by side on a farm; "
                          "give one, or --cluster/--workers")
@@ -390,7 +397,10 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
                              "to a file (> out.png) or pipe it (| ffmpeg ...)")
     last = r.outputs[-1].frame if spec.kind == "sequence" and r.outputs else 0
     output.check_target(spec, last_index=max(last, 0))
-    if job.save_state:
+    if job.save_state and job.state_every:
+        checkpoints.check_writable(job.save_state,
+                                   checkpoints.state_frames(r.frames, job.state_every))
+    elif job.save_state:
         output.check_writable(job.save_state)
     _check_not_an_input(job, r)
     for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
@@ -426,6 +436,7 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
                                float_output=spec.wants_float, progress=progress, **render_kw)
         return [spec.target]
     final: list[SimState] | None = [] if job.save_state else None
+    states_written: list[str] = []
     sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
     if job.farmed:
         if job.ssaa != 1 or job.motion_blur != 1:
@@ -440,8 +451,17 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         sequence_writer = EncodedSequenceWriter
     else:
         big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
-        frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
-                                  emit=r.emit, resume=r.resume, final_state=final, **render_kw)
+        if job.state_every:  # a state every N frames: one job of the GL worker per segment
+            assert job.save_state is not None
+            final = None
+            frames_iter = checkpoints.render_with_states(
+                functools.partial(iter_frames, r.shader, big, float_output=spec.wants_float,
+                                  **render_kw),
+                r.frames, r.emit, job.save_state, job.state_every, r.resume, states_written)
+        else:
+            frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
+                                      emit=r.emit, resume=r.resume, final_state=final,
+                                      **render_kw)
         frames_iter = motion_blur.average(frames_iter, job.motion_blur)
         frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
     try:
@@ -453,7 +473,7 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
     if job.save_state and final:
         save_state(job.save_state, final[0])
         written.append(job.save_state)
-    return written
+    return written + states_written
 
 
 def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
