@@ -60,6 +60,14 @@ def direct_to_workers() -> bool:
     return True if configured is None else bool(configured)
 
 
+#: Dask's diagnostics for its dashboard, off in the in-process cluster (which has none): the
+#: worker's statistical profiler (a sample of the task thread's stack every 10 ms) and the
+#: scheduler's and worker's system monitors (psutil every 0.5 s). On the event loop this
+#: process shares, they cost 0.53-0.76 s of CPU in a 120-frame render, 0.22-0.35 s without.
+QUIET = {"distributed.worker.profile.enabled": False,
+         "distributed.admin.system-monitor.interval": "1h"}
+
+
 def in_process(workers: int | None) -> bool:
     """Whether ``--workers N`` runs its Dask worker in this process: for one worker, yes.
 
@@ -111,12 +119,16 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
 @contextlib.contextmanager
 def _in_process_cluster(distributed: Any) -> Iterator[Any]:
     """A scheduler and one one-thread worker in this process, on Dask's in-process transport
-    (nothing listens on any socket), without a dashboard."""
+    (nothing listens on any socket), without a dashboard, nor the diagnostics only a dashboard
+    shows (:data:`QUIET`)."""
+    import dask
+
     from shadertoy_cli.render import worker as gl_workers
 
-    cluster = distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
-        silence_logs=logging.CRITICAL)
+    with dask.config.set(QUIET):  # read when the scheduler and worker are made
+        cluster = distributed.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+            silence_logs=logging.CRITICAL)
     try:
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client
