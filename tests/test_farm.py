@@ -415,3 +415,15 @@ def test_frames_arriving_unaligned_are_aligned_for_the_writers():
     assert fixed.flags.aligned and np.array_equal(fixed, odd)
     ok = np.zeros((4, 2, 4), np.float32)
     assert aligned(ok) is ok  # no copy when none is needed
+
+
+def test_one_local_worker_draws_a_sequence_in_fewer_larger_chunks():
+    from shadertoy_cli.farm.plan import MAX_CHUNK, chunk_size, one_worker_chunk
+
+    assert chunk_size(120, 1) == MAX_CHUNK == 16  # a cluster's default
+    assert one_worker_chunk(120, (640, 360), False) == 30  # four chunks, progress still moves
+    assert one_worker_chunk(3600, (640, 360), False) == 32
+    assert one_worker_chunk(10, (64, 36), False) == 3
+    # never more frames than a cluster's chunk where that would hold over 256 MiB of pixels
+    assert one_worker_chunk(3600, (3840, 2160), False) == one_worker_chunk(
+        3600, (3840, 2160), True) == MAX_CHUNK

@@ -446,6 +446,10 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
 
         # a sequence's frames are encoded by the workers: the client only writes the files
         encode = spec.ext if spec.kind == "sequence" else None
+        if encode and job.workers == 1 and job.chunk is None:  # one local worker: no balancing
+            from shadertoy_cli.farm.plan import one_worker_chunk
+
+            job = replace(job, chunk=one_worker_chunk(sum(r.emit), r.size, spec.wants_float))
         frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
                                                  encode=encode)
         sequence_writer = EncodedSequenceWriter
