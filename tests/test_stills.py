@@ -15,12 +15,14 @@ from shadertoy_cli.media.scanlines import BandWriter
 from shadertoy_cli.render import motion_blur, supersample, tiles
 
 # Every pixel different and fine detail everywhere, derivatives included (dFdx works in 2x2
-# quads: a tile that moved the quads would show)
+# quads: a tile that moved the quads would show, since the derivative of a square differs
+# between the pairs (x, x+1) and (x-1, x))
 PATTERN = """
 void mainImage(out vec4 c, in vec2 f) {
     vec2 q = f - 0.5 * iResolution.xy;
     float ring = fract(length(q) / 3.7);
-    c = vec4(fract(f.x * 0.37 + f.y * 0.11), ring, fract(abs(dFdx(q.x * q.y)) * 0.05), 1.0);
+    float d = abs(dFdx(q.x * q.x) + dFdy(q.y * q.y)) + abs(dFdx(q.x * q.y));
+    c = vec4(fract(f.x * 0.37 + f.y * 0.11), ring, fract(d * 0.05), 1.0);
 }
 """
 #: Buffer A holds its own fragCoord and size; the Image pass shows Buffer A where it stands,
@@ -172,12 +174,49 @@ def test_tiled_ssaa_equals_untiled_ssaa_bit_for_bit(pattern, tmp_path):
     assert np.array_equal(tiled, whole)
 
 
+@pytest.mark.parametrize("args", [("--size", "45x35", "--tile", "16x12"),
+                                  ("--size", "30x20", "--tile", "12x8", "--ssaa", "3"),
+                                  ("--size", "30x20", "--tile", "12x8", "--ssaa", "2",
+                                   "--ssaa-filter", "box")],
+                         ids=["odd-size", "ssaa3-lanczos3", "ssaa2-box"])
+def test_tiles_keep_the_quads_of_the_whole_image(pattern, tmp_path, args):
+    # odd sizes and odd margins (9 large pixels for lanczos3 at 3x, 1 for box at 2x) put a
+    # tile's corner on an odd pixel, which pairs a quad's pixels otherwise than the whole image
+    # does: the region drawn starts on an even one
+    size = args[:2] + args[4:]
+    whole = render(tmp_path, pattern, "whole.png", *size)
+    assert np.array_equal(render(tmp_path, pattern, "tiled.png", *args), whole)
+
+
 def test_tiled_buffers_are_drawn_whole_and_simulated_from_frame_0(buffers, tmp_path):
     args = ("--size", "40x24", "--frame", "5")
     whole = render(tmp_path, buffers, "whole.exr", *args)
     tiled = render(tmp_path, buffers, "tiled.exr", *args, "--tile", "16x16")
     assert np.array_equal(tiled, whole)
     assert abs(tiled[0, 0, 2] - (40 / 255 + 0.06)) < 1e-4  # six frames of Buffer B (float32)
+
+
+def test_tiled_buffers_resume_and_save_state_as_untiled(buffers, tmp_path):
+    from shadertoy_cli.render import worker
+
+    args = ("--size", "40x24", "--frame", "5")
+    s3 = str(tmp_path / "s3.state")
+    assert run("render", buffers, "-o", str(tmp_path / "seq" / "%d.exr"), "--size", "40x24",
+               "--frames", "0:3", "--fps", "60", "--save-state", s3).exit_code == 0
+    whole = render(tmp_path, buffers, "whole.exr", *args, "--save-state",
+                   str(tmp_path / "whole.state"))
+    gl = worker._shared.proc.pid if worker._shared else None
+    tiled = render(tmp_path, buffers, "tiled.exr", *args, "--tile", "16x16", "--resume-state",
+                   s3, "--save-state", str(tmp_path / "tiled.state"))
+    assert np.array_equal(tiled, whole)  # frames 3-5 from the state: Buffer B counts six
+    saved = np.load(tmp_path / "tiled.state", allow_pickle=False)
+    want = np.load(tmp_path / "whole.state", allow_pickle=False)
+    assert saved.files == want.files
+    for name in saved.files:
+        if name != "meta":
+            assert np.array_equal(saved[name], want[name]), name
+    # the six tiles ran on one GL worker, each job finished before the next
+    assert worker._shared is not None and worker._shared.proc.pid == gl
 
 
 def test_a_still_wider_than_gl_draws(shader_file, tmp_path):
@@ -204,6 +243,15 @@ def test_tile_plan_covers_the_image_once():
             covered[t.y:t.y + t.h, t.x:t.x + t.w] += 1
             assert t.rx == max(0, 2 * t.x - 6) and t.rx + t.rw == min(140, 2 * (t.x + t.w) + 6)
     assert np.all(covered == 1)
+    # odd margins (3 large pixels): each region's corner in GL's coordinates (x right, y up)
+    # is on an even pixel, and reaches the filter's margin beyond the tile
+    for size in ((70, 50), (71, 49)):
+        for row in tiles.plan_tiles(size, (16, 12), ssaa=2, filter_name="blackman-harris"):
+            for t in row:
+                assert t.rx % 2 == 0 and (2 * size[1] - t.ry - t.rh) % 2 == 0
+                assert t.rx <= max(0, 2 * t.x - 3) and t.ry == max(0, 2 * t.y - 3)
+                assert t.rx + t.rw >= min(2 * size[0], 2 * (t.x + t.w) + 3)
+                assert t.ry + t.rh >= min(2 * size[1], 2 * (t.y + t.h) + 3)
 
 
 @pytest.mark.parametrize("args, message", [

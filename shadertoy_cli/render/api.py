@@ -122,11 +122,12 @@ def iter_frames(
     contents; a shader without buffers has an empty one).
     """
     w, h = _check_size(size)
+    whole = (w, h) if tile is None else (tile[2], tile[3])  # the buffers' size
     asked = list(frames)
     if resume is not None and asked:
         from shadertoy_cli.render.state import check_resumable
 
-        check_resumable(resume, shader, (w, h), asked[0].fps, min(f.frame for f in asked),
+        check_resumable(resume, shader, whole, asked[0].fps, min(f.frame for f in asked),
                         zero_init=zero_init, cube_size=cube_size)
     if emit is None:
         drawn, flags = plan_frames(shader, asked, resume.frame if resume else 0)
@@ -167,7 +168,7 @@ def iter_frames(
                              doing="finishing the frames")
         if keep_state:
             assert final_state is not None
-            final_state.append(_state_after(shader, (w, h), drawn[-1],
+            final_state.append(_state_after(shader, whole, drawn[-1],
                                             _expect(msg, BufferState).buffers, zero_init,
                                             cube_size))
             msg = worker.receive(_deadline(timeout), late=_done_late(timeout, 0),

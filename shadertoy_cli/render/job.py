@@ -417,15 +417,16 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         return [spec.target]
     render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
                                      compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+    final: list[SimState] | None = [] if job.save_state else None
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter
 
         with BandWriter(spec.target, *r.size) as band_writer:
             tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
                                tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
-                               float_output=spec.wants_float, progress=progress, **render_kw)
-        return [spec.target]
-    final: list[SimState] | None = [] if job.save_state else None
+                               float_output=spec.wants_float, progress=progress,
+                               resume=r.resume, final_state=final, **render_kw)
+        return _saved(job, [spec.target], final)
     sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
     if job.farmed:
         if job.ssaa != 1 or job.motion_blur != 1:
@@ -450,6 +451,11 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         close = getattr(frames_iter, "close", None)
         if close is not None:
             close()
+    return _saved(job, written, final)
+
+
+def _saved(job: RenderJob, written: list[str], final: list[SimState] | None) -> list[str]:
+    """``written``, and the state file after it when --save-state asked for one."""
     if job.save_state and final:
         save_state(job.save_state, final[0])
         written.append(job.save_state)

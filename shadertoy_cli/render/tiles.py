@@ -16,7 +16,7 @@ work up to GL's limit, at the cost of one simulation per tile.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -61,6 +61,11 @@ def plan_tiles(size: tuple[int, int], tile: tuple[int, int], ssaa: int = 1,
             w = min(tw, width - x)
             rx, ry = max(0, x * ssaa - m), max(0, y * ssaa - m)
             rx1, ry1 = min(big_w, (x + w) * ssaa + m), min(big_h, (y + h) * ssaa + m)
+            # the region's corner in GL's coordinates (x right, y up) on even pixels: GL
+            # shades 2x2 quads from it, and dFdx/dFdy (and mipmap choice) pair the pixels of
+            # a quad, so an odd corner would pair them otherwise than the whole image does
+            rx -= rx % 2
+            ry1 += (big_h - ry1) % 2
             row.append(Tile(x, y, w, h, rx, ry, rx1 - rx, ry1 - ry))
         bands.append(row)
     return bands
@@ -77,7 +82,8 @@ def check_tiling(shader: Shader, size: tuple[int, int], tile: tuple[int, int],
         raise UsageError(f"size {width}x{height} is out of range (at most {MAX_TILED_SIZE} "
                          "each side)")
     m = supersample.margin(ssaa, filter_name)
-    drawn = (min(tw * ssaa + 2 * m, width * ssaa), min(th * ssaa + 2 * m, height * ssaa))
+    # the margins either side, and one pixel more where the region's corner is made even
+    drawn = (min(tw * ssaa + 2 * m + 1, width * ssaa), min(th * ssaa + 2 * m + 1, height * ssaa))
     if max(drawn) > MAX_SIZE:
         raise UsageError(f"--tile {tw}x{th} with --ssaa {ssaa} draws {drawn[0]}x{drawn[1]} "
                          f"pixels at once, more than GL's {MAX_SIZE} each side: use smaller "
@@ -89,34 +95,65 @@ def check_tiling(shader: Shader, size: tuple[int, int], tile: tuple[int, int],
             f"every tile, and GL holds at most {MAX_SIZE} each side; make the still smaller")
 
 
+def draw_tile(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
+              emit: Sequence[bool], t: Tile, *, ssaa: int = 1,
+              filter_name: str = supersample.DEFAULT_FILTER, float_output: bool = False,
+              **render: Any) -> np.ndarray:
+    """Tile ``t`` of the ``size`` still: its region drawn (``frames``, the emitted ones averaged:
+    the sub-frames of ``--motion-blur``, usually one), filtered down by ``ssaa`` and cut to
+    the tile's own ``t.h`` x ``t.w`` pixels. ``render`` goes to
+    :func:`~shadertoy_cli.render.api.iter_frames`."""
+    big = (size[0] * ssaa, size[1] * ssaa)
+    drawn = iter_frames(shader, (t.rw, t.rh), frames, emit=emit, float_output=float_output,
+                        tile=(t.rx, t.ry) + big, **render)
+    # drawn to the end: the GL worker's job is finished (and its end state read) before the
+    # next tile's, so the worker is kept for it rather than killed mid-job
+    (arr,) = motion_blur.average(drawn, sum(emit))
+    if ssaa > 1:
+        return supersample.downsample(arr, ssaa, filter_name, full=size, origin=(t.rx, t.ry),
+                                      box=(t.x, t.y, t.w, t.h))
+    return arr[t.y - t.ry:t.y - t.ry + t.h, t.x - t.rx:t.x - t.rx + t.w]
+
+
+def bands_of(bands: Sequence[Sequence[Tile]], width: int,
+             pieces: Iterable[np.ndarray]) -> Iterator[np.ndarray]:
+    """The bands of rows, top first, of the tiles ``pieces`` (drawn in the order of ``bands``,
+    :func:`plan_tiles`'s): each band as soon as its last tile has come."""
+    it = iter(pieces)
+    for row in bands:
+        band: np.ndarray | None = None
+        for t in row:
+            arr = next(it)
+            if band is None:
+                band = np.empty((t.h, width) + arr.shape[2:], arr.dtype)
+            band[:, t.x:t.x + t.w] = arr
+        assert band is not None
+        yield band
+
+
 def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
                  emit: Sequence[bool], write_band: Callable[[np.ndarray], None], *,
                  tile: tuple[int, int], ssaa: int = 1,
                  filter_name: str = supersample.DEFAULT_FILTER, float_output: bool = False,
-                 progress: Callable[[int, int], None] | None = None, **render: Any) -> None:
+                 progress: Callable[[int, int], None] | None = None,
+                 final_state: list | None = None, **render: Any) -> None:
     """Draw the emitted frames of ``frames`` as one ``size`` still in tiles, their average
     (the sub-frames of ``--motion-blur``; usually there is one), and hand each band of rows,
     top first, to ``write_band``. ``render`` goes to
-    :func:`~shadertoy_cli.render.api.iter_frames` (timeouts apply to each tile)."""
-    width, height = size
-    big = (width * ssaa, height * ssaa)
+    :func:`~shadertoy_cli.render.api.iter_frames` (timeouts apply to each tile; ``resume``
+    starts every tile's buffers); ``final_state`` receives the buffers' end state, which every
+    tile simulates whole (the last tile's is kept)."""
     bands = plan_tiles(size, tile, ssaa, filter_name)
     total = sum(len(row) for row in bands)
-    done = 0
-    for row in bands:
-        band: np.ndarray | None = None
-        for t in row:
-            drawn = iter_frames(shader, (t.rw, t.rh), frames, emit=emit,
-                                float_output=float_output, tile=(t.rx, t.ry) + big, **render)
-            arr = next(motion_blur.average(drawn, sum(emit)))
-            if ssaa > 1:
-                arr = supersample.downsample(arr, ssaa, filter_name, full=size,
-                                             origin=(t.rx, t.ry), box=(t.x, t.y, t.w, t.h))
-            if band is None:
-                band = np.empty((t.h, width) + arr.shape[2:], arr.dtype)
-            band[:, t.x:t.x + t.w] = arr
-            done += 1
+
+    def pieces() -> Iterator[np.ndarray]:
+        for done, t in enumerate((t for row in bands for t in row), 1):
+            last = {"final_state": final_state} if done == total else {}
+            arr = draw_tile(shader, size, frames, emit, t, ssaa=ssaa, filter_name=filter_name,
+                            float_output=float_output, **render, **last)
             if progress:
                 progress(done, total)
-        assert band is not None
+            yield arr
+
+    for band in bands_of(bands, size[0], pieces()):
         write_band(band)
