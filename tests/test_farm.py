@@ -21,6 +21,7 @@ import distributed  # the [cluster] extra: the test extra brings it, so these al
 from shadertoy_cli.cli import cli
 from shadertoy_cli.media.output import read_image
 from shadertoy_cli.render.job import RenderJob, run_render
+from shadertoy_cli.shader import load_path
 
 ROOT = Path(__file__).resolve().parent.parent
 LIFE = ROOT / "shaders" / "game-of-life"
@@ -28,6 +29,12 @@ BLUR = ROOT / "shaders" / "blur"
 #: frames that differ from each other and across the image
 WAVES = ("void mainImage(out vec4 c, in vec2 f) { vec2 p = f / iResolution.xy;\n"
          "  c = vec4(0.5 + 0.5 * sin(6.0 * p.x + iTime), p.y, fract(float(iFrame) * 0.1), 1.0); }\n")
+#: fine detail everywhere, derivatives of squares included (a tile whose corner paired a quad's
+#: pixels otherwise than the whole image would show), for tiles and --ssaa's filter
+DETAIL = ("void mainImage(out vec4 c, in vec2 f) { vec2 q = f - 0.5 * iResolution.xy + iTime;\n"
+          "  float d = abs(dFdx(q.x * q.x) + dFdy(q.y * q.y));\n"
+          "  c = vec4(fract(f.x * 0.37 + f.y * 0.11), fract(length(q) / 3.7), fract(d * 0.05),"
+          " 1.0); }\n")
 #: slow enough (a few ms a frame on one llvmpipe thread) that a worker is killed mid-task
 SLOW = ("void mainImage(out vec4 c, in vec2 f) { float x = f.x * 0.01 + iTime;\n"
         "  for (int i = 0; i < 400; i++) { x = fract(sin(x * 1.37) + cos(x)); }\n"
@@ -173,6 +180,68 @@ def test_a_simulation_runs_as_a_chain_and_segments_side_by_side(cluster, shader,
     assert r.exit_code == 0, r.output
     assert "note:" not in r.output  # the segments run side by side
     assert frames_in(seg) == one
+
+
+def farm_tasks(client, job: RenderJob) -> list[tuple[str, str]]:
+    """Run ``job``; the (key, worker) of each of its tasks that drew, in the order they ran."""
+    with distributed.get_task_stream(client=client) as ts:
+        run_render(job)
+    return [(t["key"], t["worker"]) for t in sorted(ts.data, key=lambda t: t["startstops"][0]["start"])
+            if str(t["key"]).startswith("shadertoy-0")]
+
+
+def test_a_tiled_still_is_split_into_tasks_and_equals_one_process(cluster, client, shader_file,
+                                                                  tmp_path):
+    p = str(shader_file(DETAIL))
+    opts = dict(size=(64, 36), time=0.4, ssaa=2, tile=(24, 16))
+    run_render(RenderJob(p, str(tmp_path / "one.png"), **opts))
+    run_render(RenderJob(p, str(tmp_path / "whole.png"), **{**opts, "tile": None}))
+    tasks = farm_tasks(client, RenderJob(p, str(tmp_path / "farm.png"), **opts,
+                                         cluster=cluster.scheduler_address))
+    assert len(tasks) == 9  # 3 x 3 tiles, a task each
+    assert (tmp_path / "farm.png").read_bytes() == (tmp_path / "one.png").read_bytes()
+    # and the pixels are those of the untiled still (streamed by rows, the file is not)
+    assert np.array_equal(read_image(tmp_path / "farm.png"), read_image(tmp_path / "whole.png"))
+
+
+def test_a_big_still_is_tiled_by_the_farm_itself(cluster, client, shader_file, tmp_path,
+                                                 monkeypatch):
+    from shadertoy_cli.farm import plan
+
+    monkeypatch.setattr(plan, "AUTO_TILE_PIXELS", 64 * 36 * 4)  # 64x36 at --ssaa 2: "big"
+    monkeypatch.setattr(plan, "MIN_BAND_ROWS", 8)
+    p = str(shader_file(DETAIL))
+    opts = dict(size=(64, 36), time=0.4, ssaa=2)
+    run_render(RenderJob(p, str(tmp_path / "one.png"), **opts))
+    tasks = farm_tasks(client, RenderJob(p, str(tmp_path / "farm.png"), **opts,
+                                         cluster=cluster.scheduler_address))
+    assert len(tasks) == 4  # bands of 8 rows or more, 36 // 8 = 4 of them (9 rows each)
+    assert (tmp_path / "farm.png").read_bytes() == (tmp_path / "one.png").read_bytes()
+    assert plan.auto_tile(load_path(Path(p)), (64, 36), plan.RenderOptions(), 2) is None  # at 1x
+
+
+@pytest.mark.parametrize("extra", [("--ssaa", "2"), ("--motion-blur", "3"),
+                                   ("--ssaa", "3", "--ssaa-filter", "box", "--motion-blur", "2")],
+                         ids=["ssaa", "motion-blur", "both"])
+def test_ssaa_and_motion_blur_are_done_on_the_workers(cluster, shader_file, tmp_path, extra):
+    p = shader_file(DETAIL)
+    one, farm, _ = single_and_farm(p, tmp_path, "%02d.png", cluster.scheduler_address,
+                                   "--size", "64x36", "--frames", "0:5", *extra, chunk=2)
+    assert list(farm) == [f"{n:02d}.png" for n in range(5)]
+    assert farm == one  # byte for byte
+    assert len(set(one.values())) == 5
+
+
+def test_the_farm_refuses_what_one_process_refuses(cluster, shader_file, tmp_path):
+    p = shader_file(DETAIL)
+    for args in (("--motion-blur", "2", "-o", tmp_path / "%02d.png", "--frames", "3"),
+                 ("--tile", "16x16", "-o", tmp_path / "a.gif", "--frames", "3")):
+        shader = LIFE if "--motion-blur" in args else p
+        one = run("render", shader, *args)
+        farm = run("render", shader, *args, "--cluster", cluster.scheduler_address)
+        assert one.exit_code == farm.exit_code == 2
+        assert farm.output == one.output and one.output.startswith("Error: ")
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["shader.glsl"]
 
 
 def _gl_workers(client) -> dict[str, int]:

@@ -18,16 +18,18 @@ from __future__ import annotations
 
 import asyncio
 import collections
+import contextlib
 import uuid
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Iterator
+from typing import TYPE_CHECKING, Any, Callable, Generator, Iterator
 
 import numpy as np
 
 from shadertoy_cli.errors import ClusterError, ShadertoyError
-from shadertoy_cli.farm.plan import FarmPlan, RenderOptions, plan
+from shadertoy_cli.farm.plan import FarmPlan, RenderOptions, auto_tile, plan, plan_tiles
 from shadertoy_cli.farm.tasks import ChunkResult, frames_of, render_chunk, state_of
 from shadertoy_cli.media.output import SequenceWriter
+from shadertoy_cli.render import tiles
 from shadertoy_cli.shader import Shader, load_path, locate
 
 if TYPE_CHECKING:
@@ -127,13 +129,10 @@ class EncodedSequenceWriter(SequenceWriter):
             f.write(item)
 
 
-def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = None,
-                note: Callable[[str], None] | None = None,
-                encode: str | None = None) -> Iterator[Any]:
-    """The frames of a resolved render, drawn on the cluster ``job`` names (``--cluster``) or on
-    a local one it starts (``--workers``), in order: arrays, or with ``encode`` (".png",
-    ".exr") each frame's file as bytes, encoded by the workers, for
-    :class:`EncodedSequenceWriter`."""
+@contextlib.contextmanager
+def _farm(job: RenderJob, r: ResolvedJob) -> Iterator[tuple[Any, Shader, RenderOptions]]:
+    """The client of the cluster ``job`` names (``--cluster``) or of a local one it starts
+    (``--workers``), the shader as the workers load it, and how they draw."""
     from shadertoy_cli.checks import rules
     from shadertoy_cli.farm.cluster import open_client
 
@@ -144,16 +143,66 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
               else load_path(locate(job.shader).resolve()))
     stand_in = str(Path(job.stand_in).resolve()) if job.stand_in else None
     options = RenderOptions(r.spec.wants_float, job.zero_init, stand_in, job.timeout,
-                            job.compile_timeout)
+                            job.compile_timeout, ssaa=job.ssaa, ssaa_filter=job.ssaa_filter,
+                            motion_blur=job.motion_blur)
+    with open_client(job.cluster, job.workers) as client:
+        yield client, shader, options
+
+
+def farm_tiles(job: RenderJob, r: ResolvedJob, bands: list[list[tiles.Tile]], *,
+               final_state: list | None = None) -> Generator[np.ndarray, None, None]:
+    """The tiles of ``bands`` (:func:`shadertoy_cli.render.tiles.plan_tiles`) of the still
+    ``r`` describes, one task each, in order: what
+    :func:`~shadertoy_cli.render.tiles.draw_tile` makes on one machine."""
+    with _farm(job, r) as (client, shader, options):
+        farm_plan = plan_tiles(shader, r.size, r.frames, r.emit, options, bands,
+                               state=r.resume, keep_last_state=final_state is not None)
+        yield from run_plan(client, farm_plan, final_state=final_state)
+
+
+def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = None,
+                note: Callable[[str], None] | None = None,
+                encode: str | None = None) -> Iterator[Any]:
+    """The frames of a resolved render, drawn on the cluster ``job`` names (``--cluster``) or on
+    a local one it starts (``--workers``), in order: arrays, or with ``encode`` (".png",
+    ".exr") each frame's file as bytes, encoded by the workers, for
+    :class:`EncodedSequenceWriter`. A big still (:func:`~shadertoy_cli.farm.plan.auto_tile`)
+    is drawn in tiles and put together here."""
     segments = [(st.frame, st) for st in r.states if r.resume is None or st.frame > r.resume.frame]
     if r.resume is not None:
         segments.insert(0, (r.resume.frame, r.resume))
-    with open_client(job.cluster, job.workers) as client:
-        farm_plan = plan(shader, r.size, r.frames, r.emit, options,
-                         workers=job.workers or worker_threads(client), chunk=job.chunk,
-                         segments=segments, keep_last_state=final_state is not None,
-                         encode=encode)
+    with _farm(job, r) as (client, shader, options):
+        workers = job.workers or worker_threads(client)
+        tile = (auto_tile(shader, r.size, options, workers)
+                if encode is None and sum(r.emit) == job.motion_blur else None)
+        if tile is not None:
+            yield _whole(client, r, plan_tiles(shader, r.size, r.frames, r.emit, options,
+                                               tiles.plan_tiles(r.size, tile, job.ssaa,
+                                                                job.ssaa_filter),
+                                               state=r.resume,
+                                               keep_last_state=final_state is not None),
+                         final_state)
+            return
+        farm_plan = plan(shader, r.size, r.frames, r.emit, options, workers=workers,
+                         chunk=job.chunk, segments=segments,
+                         keep_last_state=final_state is not None, encode=encode)
         text = farm_plan.note(r.shader.path)  # the shader as the user named it
         if text and note:
             note(text)
         yield from run_plan(client, farm_plan, final_state=final_state)
+
+
+def _whole(client: Any, r: ResolvedJob, farm_plan: FarmPlan,
+           final_state: list | None) -> np.ndarray:
+    """The still of a plan of tiles, put together from its tiles as they come."""
+    width, height = r.size
+    out: np.ndarray | None = None
+    # (run_plan first: it runs to its end before zip stops)
+    for arr, c in zip(run_plan(client, farm_plan, final_state=final_state), farm_plan.chunks):
+        t = c.tile
+        assert t is not None
+        if out is None:
+            out = np.empty((height, width) + arr.shape[2:], arr.dtype)
+        out[t.y:t.y + t.h, t.x:t.x + t.w] = arr
+    assert out is not None
+    return out

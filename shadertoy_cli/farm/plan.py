@@ -1,7 +1,14 @@
 """The client's plan of a farmed render: which frames each task draws, and in what order.
 
 A shader without buffers has no state: each frame depends only on its own inputs, so the frames
-are cut into chunks that any worker may draw in any order. A shader with buffers (or Cube A) is
+are cut into chunks that any worker may draw in any order. ``--ssaa`` and ``--motion-blur`` are
+done where the frames are drawn: a chunk holds every sub-frame of its frames, and the worker
+averages and filters them down before anything crosses the network.
+
+A still can be cut into tiles instead (:func:`plan_tiles`): one task per tile of
+:func:`shadertoy_cli.render.tiles.plan_tiles`, in the order of its bands. The user's ``--tile``
+does this; a farm also tiles a still of at least :data:`AUTO_TILE_PIXELS` drawn pixels by itself
+(:func:`auto_tile`), in full-width bands. A shader with buffers (or Cube A) is
 a simulation: frame n needs frame n-1's buffers. Its frames are still cut into chunks, but
 each chunk starts from the end state of the one before (a chain, one task at a time), so the
 frames come back while it runs and no worker holds the whole render. Segment states
@@ -17,6 +24,7 @@ from typing import Any, Sequence
 from shadertoy_cli.errors import format_message
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import CUBE_SIZE
+from shadertoy_cli.render import supersample, tiles
 from shadertoy_cli.render.plan import needs_history
 from shadertoy_cli.shader import Shader
 
@@ -25,6 +33,11 @@ from shadertoy_cli.shader import Shader
 MAX_CHUNK = 16
 #: Aim for this many chunks per worker, so a slow worker does not hold up the end.
 CHUNKS_PER_WORKER = 4
+#: A still of at least this many pixels drawn (its size times --ssaa squared) is tiled by a
+#: farm without --tile: a 1920x1080 still, or 1024x1024 at --ssaa 2 (docs/scaling.md)
+AUTO_TILE_PIXELS = 2_000_000
+#: ... in bands of at least this many rows, so a task's fixed costs stay small next to its draw
+MIN_BAND_ROWS = 64
 
 
 @dataclass(frozen=True)
@@ -37,6 +50,11 @@ class RenderOptions:
     timeout: float | None = None
     compile_timeout: float | None = None
     cube_size: int = CUBE_SIZE
+    #: draw ``ssaa`` times the size each side, filtered down with ``ssaa_filter`` on the worker
+    ssaa: int = 1
+    ssaa_filter: str = supersample.DEFAULT_FILTER
+    #: each output frame the average of this many consecutive frames drawn (its sub-frames)
+    motion_blur: int = 1
 
 
 @dataclass(frozen=True)
@@ -57,10 +75,15 @@ class Chunk:
     #: encode each frame in the worker as a file of this extension (".png", ".exr") and send
     #: the file's bytes: a sequence's frames, which the client then only writes
     encode: str | None = None
+    #: draw only this tile of the ``size`` still (its frames' average, filtered down)
+    tile: tiles.Tile | None = None
 
     @property
     def label(self) -> str:
-        """``frames A-B`` of the frames sent back (or drawn, when none is)."""
+        """``frames A-B`` of the frames sent back (or drawn, when none is), or the tile."""
+        if self.tile is not None:
+            t = self.tile
+            return f"the {t.w}x{t.h} tile at ({t.x}, {t.y}) of the still"
         shown = [f.frame for f, e in zip(self.frames, self.emit) if e] or [
             f.frame for f in self.frames]
         return f"frames {shown[0]}-{shown[-1]}" if len(shown) > 1 else f"frame {shown[0]}"
@@ -107,8 +130,9 @@ def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
     chunk for its end state (``--save-state``); ``encode`` has the workers encode each frame
     as a file of that extension (:attr:`Chunk.encode`)."""
     frames, emit = list(frames), list(emit)
-    n = chunk_size(sum(emit), workers, chunk)
-    if not needs_history(shader):
+    n = chunk_size(sum(emit) // options.motion_blur, workers, chunk)
+    if not needs_history(shader):  # (the only shaders motion blur is for)
+        n *= options.motion_blur  # whole frames: each with all its sub-frames
         return FarmPlan([Chunk(shader, size, tuple(frames[i:i + n]), tuple(emit[i:i + n]),
                                options, encode=encode) for i in range(0, len(frames), n)])
     starts = sorted(segments, key=lambda s: s[0])
@@ -134,3 +158,33 @@ def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
     if keep_last_state:
         chunks[-1] = replace(chunks[-1], keep_state=True)
     return FarmPlan(chunks, sequential=all(c.chained for c in chunks[1:]))
+
+
+def plan_tiles(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
+               emit: Sequence[bool], options: RenderOptions,
+               bands: Sequence[Sequence[tiles.Tile]], *, state: Any = None,
+               keep_last_state: bool = False) -> FarmPlan:
+    """One task per tile of ``bands`` (:func:`shadertoy_cli.render.tiles.plan_tiles`), in
+    order: each draws ``frames`` (history, sub-frames) for its tile, starting from ``state``
+    (``--resume-state``) when given. ``keep_last_state`` asks the last tile for its end state
+    (every tile simulates the buffers whole)."""
+    chunks = [Chunk(shader, size, tuple(frames), tuple(emit), options, state=state, tile=t)
+              for row in bands for t in row]
+    if keep_last_state:
+        chunks[-1] = replace(chunks[-1], keep_state=True)
+    return FarmPlan(chunks)
+
+
+def auto_tile(shader: Shader, size: tuple[int, int], options: RenderOptions,
+              workers: int) -> tuple[int, int] | None:
+    """The tile a farm cuts a still into by itself (full-width bands, about
+    :data:`CHUNKS_PER_WORKER` per worker, at least :data:`MIN_BAND_ROWS` rows each), or None
+    to draw it as one task: when it has fewer than :data:`AUTO_TILE_PIXELS` pixels to draw, or
+    has buffers (each tile would simulate them again, whole)."""
+    width, height = size
+    if needs_history(shader) or width * height * options.ssaa ** 2 < AUTO_TILE_PIXELS:
+        return None
+    bands = min(CHUNKS_PER_WORKER * max(1, workers), height // MIN_BAND_ROWS)
+    if bands < 2:
+        return None
+    return (width, math.ceil(height / bands))

@@ -51,8 +51,12 @@ def _prepare_process() -> None:
 
 def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
     """Draw ``chunk``'s frames, starting from ``chunk.state``, else ``state`` (the end state of
-    the chunk before it in a chain), else frame 0."""
+    the chunk before it in a chain), else frame 0. Each frame sent back is its sub-frames'
+    average (``--motion-blur``) filtered down (``--ssaa``), as one process makes it; a tile's
+    chunk sends back its tile alone."""
+    from shadertoy_cli.render import motion_blur, supersample
     from shadertoy_cli.render.api import iter_frames
+    from shadertoy_cli.render.tiles import draw_tile
 
     _prepare_process()
     start = chunk.state if chunk.state is not None else state
@@ -61,13 +65,20 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
     final: list | None = [] if chunk.keep_state else None
     stats: list = []
     o = chunk.options
+    kw: dict[str, Any] = dict(
+        emit=list(chunk.emit), float_output=o.float_output, zero_init=o.zero_init,
+        stand_in=o.stand_in, timeout=o.timeout, compile_timeout=o.compile_timeout,
+        cube_size=o.cube_size, resume=start, final_state=final, stats=stats)
     with _GL_LOCK, tempfile.TemporaryDirectory(prefix="shadertoy-farm-") as tmp:
-        drawn = iter_frames(
-            chunk.shader, chunk.size, list(chunk.frames), emit=list(chunk.emit),
-            float_output=o.float_output, zero_init=o.zero_init, stand_in=o.stand_in,
-            timeout=o.timeout, compile_timeout=o.compile_timeout, cube_size=o.cube_size,
-            resume=start, final_state=final, stats=stats)
         frames: list[Any]
+        if chunk.tile is not None:
+            tile = draw_tile(chunk.shader, chunk.size, list(chunk.frames), kw.pop("emit"),
+                             chunk.tile, ssaa=o.ssaa, filter_name=o.ssaa_filter, **kw)
+            return _result([tile], final, stats)
+        big = (chunk.size[0] * o.ssaa, chunk.size[1] * o.ssaa)
+        drawn = iter_frames(chunk.shader, big, list(chunk.frames), **kw)
+        drawn = motion_blur.average(drawn, o.motion_blur)
+        drawn = supersample.downsample_frames(drawn, o.ssaa, o.ssaa_filter)
         if chunk.encode:  # each frame encoded while the GL worker draws the next
             encoder = _FileBytes(Path(tmp) / f"frame{chunk.encode}")
             with encoder:
@@ -76,6 +87,10 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
             frames = encoder.files
         else:
             frames = list(drawn)
+    return _result(frames, final, stats)
+
+
+def _result(frames: list[Any], final: list | None, stats: list) -> ChunkResult:
     return ChunkResult(frames, final[0] if final else None, stats[0] if stats else None,
                        f"{socket.gethostname()}:{os.getpid()}")
 

@@ -422,16 +422,23 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         from shadertoy_cli.media.scanlines import BandWriter
 
         with BandWriter(spec.target, *r.size) as band_writer:
-            tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
-                               tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
-                               float_output=spec.wants_float, progress=progress,
-                               resume=r.resume, final_state=final, **render_kw)
+            if job.farmed:  # a task per tile, gathered in order
+                from shadertoy_cli.farm.gather import farm_tiles
+
+                bands = tiles.plan_tiles(r.size, job.tile, job.ssaa, job.ssaa_filter)
+                pieces = farm_tiles(job, r, bands, final_state=final)
+                try:
+                    tiles.write_bands(bands, r.size[0], pieces, band_writer.write, progress)
+                finally:  # stopped early: the cluster closes now
+                    pieces.close()
+            else:
+                tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
+                                   tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
+                                   float_output=spec.wants_float, progress=progress,
+                                   resume=r.resume, final_state=final, **render_kw)
         return _saved(job, [spec.target], final)
     sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
-    if job.farmed:
-        if job.ssaa != 1 or job.motion_blur != 1:
-            raise UsageError("--ssaa and --motion-blur are not split across a farm yet: render "
-                             "them without --cluster/--workers")
+    if job.farmed:  # --ssaa and --motion-blur are done on the workers
         from shadertoy_cli.farm.gather import EncodedSequenceWriter, farm_frames
 
         # a sequence's frames are encoded by the workers: the client only writes the files

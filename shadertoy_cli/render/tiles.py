@@ -144,16 +144,26 @@ def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameIn
     starts every tile's buffers); ``final_state`` receives the buffers' end state, which every
     tile simulates whole (the last tile's is kept)."""
     bands = plan_tiles(size, tile, ssaa, filter_name)
+    every = [t for row in bands for t in row]
+    pieces = (draw_tile(shader, size, frames, emit, t, ssaa=ssaa, filter_name=filter_name,
+                        float_output=float_output, **render,
+                        **({"final_state": final_state} if t is every[-1] else {}))
+              for t in every)
+    write_bands(bands, size[0], pieces, write_band, progress)
+
+
+def write_bands(bands: Sequence[Sequence[Tile]], width: int, pieces: Iterable[np.ndarray],
+                write_band: Callable[[np.ndarray], None],
+                progress: Callable[[int, int], None] | None = None) -> None:
+    """Hand the bands of the tiles ``pieces`` (in the order of ``bands``; drawn here or on a
+    farm) to ``write_band`` as each is complete, with ``progress(done, total)`` per tile."""
     total = sum(len(row) for row in bands)
 
-    def pieces() -> Iterator[np.ndarray]:
-        for done, t in enumerate((t for row in bands for t in row), 1):
-            last = {"final_state": final_state} if done == total else {}
-            arr = draw_tile(shader, size, frames, emit, t, ssaa=ssaa, filter_name=filter_name,
-                            float_output=float_output, **render, **last)
+    def counted() -> Iterator[np.ndarray]:
+        for done, arr in enumerate(pieces, 1):
             if progress:
                 progress(done, total)
             yield arr
 
-    for band in bands_of(bands, size[0], pieces()):
+    for band in bands_of(bands, width, counted()):
         write_band(band)
