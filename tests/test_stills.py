@@ -209,12 +209,12 @@ def test_tiled_buffers_resume_and_save_state_as_untiled(buffers, tmp_path):
     tiled = render(tmp_path, buffers, "tiled.exr", *args, "--tile", "16x16", "--resume-state",
                    s3, "--save-state", str(tmp_path / "tiled.state"))
     assert np.array_equal(tiled, whole)  # frames 3-5 from the state: Buffer B counts six
-    saved = np.load(tmp_path / "tiled.state", allow_pickle=False)
-    want = np.load(tmp_path / "whole.state", allow_pickle=False)
-    assert saved.files == want.files
-    for name in saved.files:
-        if name != "meta":
-            assert np.array_equal(saved[name], want[name]), name
+    with np.load(tmp_path / "tiled.state", allow_pickle=False) as saved, \
+            np.load(tmp_path / "whole.state", allow_pickle=False) as want:
+        assert saved.files == want.files
+        for name in saved.files:
+            if name != "meta":
+                assert np.array_equal(saved[name], want[name]), name
     # the six tiles ran on one GL worker, each job finished before the next
     assert worker._shared is not None and worker._shared.proc.pid == gl
 
