@@ -14,7 +14,10 @@
    the GIF of the same frames beside it.
 7. A 16384x16384 tiled PNG: peak memory of the render's processes against the image's RGBA8
    size (bar 1.5x).
-8. The render farm (bench/bench_farm.py, needs the [cluster] extra): 120 frames through a
+8. A long history: the parent's peak memory for a still at frame 99,999 of a shader with
+   buffers (100,000 frames simulated) against frame 10 (bar 1.1x), and the request to the GL
+   worker planned frame by frame (as before streaming) against the streamed run.
+9. The render farm (bench/bench_farm.py, needs the [cluster] extra): 120 frames through a
    one-worker Dask cluster against one process (the bar is 1.15x), two one-thread workers
    against one two-thread worker, and the per-frame costs docs/scaling.md builds on.
 
@@ -355,11 +358,62 @@ def bench_tiled_still(tmp: Path, side: int = 16384, tile: int = 4096) -> dict:
             "png_mib": size / 2 ** 20, "wall_s": wall}
 
 
+_PLAN_RSS = r"""
+import json, pickle, resource, sys
+from shadertoy_cli.frame import single_frame
+from shadertoy_cli.render.plan import FrameRun, plan_frames, plan_run
+from shadertoy_cli.render.protocol import FramesRequest
+from shadertoy_cli.shader import load_shader
+shader = load_shader(sys.argv[1])
+asked = [single_frame(frame=int(sys.argv[2]))]
+if sys.argv[3] == "list":  # as the parent planned before streaming: one FrameInputs a frame
+    run = FrameRun.listed(*plan_frames(shader, asked))
+else:
+    run = plan_run(shader, asked)
+size = len(pickle.dumps(FramesRequest(shader, (8, 8), run)))
+print(json.dumps({"pickle_bytes": size,
+                  "peak_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+"""
+
+
+def bench_history(tmp: Path, frame: int = 99_999) -> dict:
+    """A still at the end of the longest history (frame 99,999 of the scripted two-pass
+    shaders/keyboard: 100,000 frames simulated) against frame 10, each a whole `shadertoy
+    render` at 8x8 in a process of its own: the parent's peak memory should not grow with the
+    history. Beside it, the request to the GL worker planned as a list of 100,000 FrameInputs
+    (what the parent built before streaming) against the streamed run, each in a process of
+    its own: its pickled size and the planning process's peak."""
+    shader = str(ROOT / "shaders" / "keyboard")
+    out: dict = {"shader": "shaders/keyboard", "frame": frame}
+    for n in (10, frame):
+        cmd = [sys.executable, "-c", _PEAK_RSS, "render", shader, "-o", str(tmp / "h.png"),
+               "--size", "8x8", "--frame", str(n)]
+        t0 = time.perf_counter()
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            return {"error": p.stderr.strip()[-2000:]}
+        peak = json.loads(p.stderr.split("PEAK ", 1)[1].splitlines()[0])
+        out[f"render_{n}"] = {"cli_peak_mib": peak["cli_kib"] / 1024,
+                              "worker_peak_mib": peak["worker_kib"] / 1024,
+                              "wall_s": time.perf_counter() - t0}
+    out["cli_peak_ratio"] = (out[f"render_{frame}"]["cli_peak_mib"]
+                             / out["render_10"]["cli_peak_mib"])
+    for form in ("list", "run"):
+        p = subprocess.run([sys.executable, "-c", _PLAN_RSS, shader, str(frame), form],
+                           capture_output=True, text=True, check=True)
+        got = json.loads(p.stdout)
+        out[f"plan_{form}"] = {"pickle_bytes": got["pickle_bytes"],
+                               "peak_mib": got["peak_kib"] / 1024}
+    out["plan_peak_ratio"] = out["plan_list"]["peak_mib"] / out["plan_run"]["peak_mib"]
+    out["pickle_ratio"] = out["plan_list"]["pickle_bytes"] / out["plan_run"]["pickle_bytes"]
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", type=Path)
     ap.add_argument("--skip", action="append", default=[],
-                    help="overlap|ablation|startup|stages|gif|lint|video|tiles|farm")
+                    help="overlap|ablation|startup|stages|gif|lint|video|tiles|history|farm")
     args = ap.parse_args()
     report: dict = {"cpu_count": os.cpu_count(),
                     "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS", "(default)")}
@@ -379,6 +433,8 @@ def main() -> int:
             report["video"] = bench_video(tmp)
         if "tiles" not in args.skip:
             report["tiled_still"] = bench_tiled_still(tmp)
+        if "history" not in args.skip:
+            report["history"] = bench_history(tmp)
     if "lint" not in args.skip and (ROOT / "bench" / "bench_lint.py").is_file():
         from bench_lint import bench_lint
 
@@ -420,6 +476,20 @@ def main() -> int:
                   f"(CLI) + {r['worker_peak_mib']:.0f} MiB (GL worker) = {r['both_ratio']:.2f}x "
                   f"its {r['rgba8_mib']:.0f} MiB of RGBA8 "
                   f"({'ok' if r['both_ratio'] < 1.5 else 'OVER the 1.5x bar'})")
+    if "history" in report:
+        r = report["history"]
+        if "error" in r:
+            ok = False
+            print(f"long history failed: {r['error']}")
+        else:
+            ok &= r["cli_peak_ratio"] < 1.1
+            print(f"frame {r['frame']} of {r['shader']} (100,000 frames simulated): the CLI's "
+                  f"peak {r['cli_peak_ratio']:.2f}x frame 10's "
+                  f"({'ok' if r['cli_peak_ratio'] < 1.1 else 'OVER the 1.1x bar'}); planned "
+                  f"as a list (before streaming) {r['plan_list']['peak_mib']:.0f} MiB peak and "
+                  f"{r['plan_list']['pickle_bytes'] / 2 ** 20:.1f} MiB pickled, as a run "
+                  f"{r['plan_run']['peak_mib']:.0f} MiB and {r['plan_run']['pickle_bytes']} "
+                  f"bytes ({r['plan_peak_ratio']:.2f}x, {r['pickle_ratio']:.0f}x)")
     if "lint" in report:
         r = report["lint"]
         ok &= r["ratio"] <= 1.5

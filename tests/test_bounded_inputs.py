@@ -266,22 +266,57 @@ def test_an_unreadable_folder_fails_the_golden_search(tmp_path, monkeypatch):
 
 # --- a long history stays small ---------------------------------------------------------------
 
-def test_a_scripted_history_shares_its_keyboard_textures():
-    """100,000 frames of history (the bound) hold one keyboard texture per distinct state, not
-    one per frame: 768 bytes x 100,000 in memory and again in the pickle to the worker."""
-    import pickle
+def _request(shader_dir: Path, frame: int, tmp: Path):
+    """The job a still at ``frame`` sends the GL worker, as `shadertoy render` plans it."""
+    from shadertoy_cli.render.job import RenderJob, resolve
+    from shadertoy_cli.render.protocol import FramesRequest
 
+    r = resolve(RenderJob(shader=str(shader_dir), output=str(tmp / "x.png"), frame=frame,
+                          size=(8, 8)))
+    return r, FramesRequest(r.shader, r.size, r.run)
+
+
+@pytest.mark.parametrize("name", ["keyboard", "game-of-life"])
+def test_a_long_history_is_sent_as_its_span_not_frame_by_frame(tmp_path, name):
+    """The request for frame 99,999 of a shader with buffers (100,000 frames simulated, the
+    bound) is the size of the one for frame 10, and planning it holds no more memory: the
+    worker makes each frame's inputs as it draws it. (Before: a list of 100,000 FrameInputs,
+    31 MB in memory and 6 MB pickled for the scripted keyboard shader.)"""
+    import pickle
+    import tracemalloc
+
+    d = Path(__file__).resolve().parent.parent / "shaders" / name
+    small = len(pickle.dumps(_request(d, 10, tmp_path)[1]))
+    peaks = []
+    for frame in (10, 99_999):
+        tracemalloc.start()
+        r, req = _request(d, frame, tmp_path)
+        size = len(pickle.dumps(req))
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert len(r.run) == 100_000 and r.run.outputs == 1 and r.outputs[0].frame == 99_999
+    assert abs(size - small) < 16  # a few digits apart
+    assert peaks[1] < peaks[0] + 64 * 1024, peaks
+
+
+def test_a_streamed_scripted_history_is_the_frames_a_list_would_hold():
+    """Each frame the worker derives from the run has the inputs planned frame by frame (the
+    script played forward once, not from its first event for each frame)."""
     from shadertoy_cli.frame import single_frame
-    from shadertoy_cli.render.plan import keyboard_at, plan_frames
+    from shadertoy_cli.render.plan import keyboard_at, plan_run
 
     shader = load_shader(Path(__file__).resolve().parent.parent / "shaders" / "keyboard")
-    frames, emit = plan_frames(shader, [single_frame(frame=99_999)])
-    assert len(frames) == 100_000 and emit[-1] and not any(emit[:-1])
-    states = {keyboard_at(shader.manifest.keys, n).texture() for n in range(0, 100_000, 997)}
-    assert len({id(f.keyboard) for f in frames}) <= 2 * len(
-        {(e.frame, e.keycode) for e in shader.manifest.keys}) + 1
-    assert {f.keyboard for f in frames} >= states
-    assert len(pickle.dumps(frames)) < 100_000 * 768 // 4
+    keys = shader.manifest.keys
+    assert keys, "the example scripts its keys"
+    asked = single_frame(frame=1500, mouse=(1.0, 2.0, 3.0, 4.0))
+    run = plan_run(shader, [asked])
+    drawn = list(run)
+    assert len(drawn) == 1501 and [n for n, (_, e) in enumerate(drawn) if e] == [1500]
+    for n, (f, _) in enumerate(drawn):
+        assert (f.frame, f.time) == (n, n / 60.0)
+        assert f.keyboard == keyboard_at(keys, n).texture(), n
+        assert f.mouse == (1.0, 2.0, 3.0, 4.0)  # --mouse holds for the whole history
+    assert run.last() == drawn[-1][0]
 
 
 def test_the_wait_for_a_long_history_fits_poll(tmp_path):

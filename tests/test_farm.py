@@ -309,29 +309,31 @@ def test_golden_check_on_the_cluster_reports_as_one_process(cluster, tmp_path, m
 def test_plans_cut_frames_into_chunks_and_simulations_into_chains():
     from shadertoy_cli.farm.plan import RenderOptions, plan
     from shadertoy_cli.frame import frame_span
+    from shadertoy_cli.render.plan import FrameRun
     from shadertoy_cli.render.state import SimState
     from shadertoy_cli.shader import Shader, load_shader
 
     flat = Shader.from_code("void mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n")
     frames = frame_span(0, 10)
-    p = plan(flat, (8, 8), frames, [True] * 10, RenderOptions(), workers=2, chunk=4)
+    p = plan(flat, (8, 8), FrameRun.listed(frames), RenderOptions(), workers=2, chunk=4)
     assert [[f.frame for f in c.frames] for c in p.chunks] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]
     assert not p.sequential and not any(c.chained or c.keep_state for c in p.chunks)
     life = load_shader(LIFE)
-    emit = [n >= 3 for n in range(10)]  # frames 0-2 drawn for history only
-    p = plan(life, (8, 8), frames, emit, RenderOptions(), workers=2, chunk=4)
+    run = FrameRun.history(frames[3:])  # frames 0-2 drawn for history only
+    assert [e for _, e in run] == [n >= 3 for n in range(10)]
+    p = plan(life, (8, 8), run, RenderOptions(), workers=2, chunk=4)
     assert p.sequential and [c.chained for c in p.chunks] == [False, True, True]
     assert [c.keep_state for c in p.chunks] == [True, True, False]
     assert [c.outputs for c in p.chunks] == [1, 4, 2]
     s6 = SimState(6, (8, 8), 60.0, "", {})
-    p = plan(life, (8, 8), frames, emit, RenderOptions(), workers=2, chunk=4,
+    p = plan(life, (8, 8), run, RenderOptions(), workers=2, chunk=4,
              segments=[(6, s6)], keep_last_state=True)
     assert not p.sequential
     assert [[f.frame for f in c.frames] for c in p.chunks] == [[0, 1, 2, 3], [4, 5], [6, 7, 8, 9]]
     assert [c.chained for c in p.chunks] == [False, True, False] and p.chunks[2].state is s6
     assert p.chunks[-1].keep_state  # for --save-state
     # a segment whose frames are all history is not drawn at all
-    p = plan(life, (8, 8), frames, [n >= 7 for n in range(10)], RenderOptions(), workers=2,
+    p = plan(life, (8, 8), FrameRun.history(frames[7:]), RenderOptions(), workers=2,
              chunk=4, segments=[(6, s6)])
     assert [[f.frame for f in c.frames] for c in p.chunks] == [[6, 7, 8, 9]]
 

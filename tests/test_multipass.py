@@ -107,8 +107,7 @@ def test_a_gif_is_one_simulation_matching_the_stills(tmp_path):
     # a render job starting later simulates the frames before it
     r = resolve(RenderJob(shader=str(d), output=str(tmp_path / "x.gif"), start=0.5, frames=3,
                           fps=10))
-    assert [f.frame for f in r.frames] == [0, 1, 2, 3, 4, 5, 6, 7]
-    assert r.emit == [False] * 5 + [True] * 3
+    assert [(f.frame, e) for f, e in r.run] == [(n, n >= 5) for n in range(8)]
 
 
 def test_unknown_pass_in_manifest_is_reported(tmp_path):
@@ -280,7 +279,7 @@ def test_keyboard_texture_drives_a_shader(tmp_path):
         "shadertoy.toml": "[image]\niChannel0 = { keyboard = true }\n"
                           "[script]\nkeys = [[2, 65, true], [4, 65, false]]\n"})
     job = resolve(RenderJob(shader=str(d), output=str(tmp_path / "x.gif"), frames=6, fps=10))
-    got = [tuple(a[0, 0, :3]) for a in iter_frames(job.shader, (1, 1), job.frames)]
+    got = [tuple(a[0, 0, :3]) for a in iter_frames(job.shader, (1, 1), job.run)]
     assert got == [(0, 0, 0), (0, 0, 0), (255, 255, 255), (255, 0, 255), (0, 0, 255),
                    (0, 0, 255)]
 
@@ -360,3 +359,48 @@ def test_render_frames_simulates_history_by_itself_in_any_order(tmp_path):
 def test_render_frame_applies_the_manifests_key_script():
     a = render_frame(load_shader(EXAMPLES / "keyboard"), (160, 90), single_frame(frame=50))
     assert a[0, 0, 0] > a[0, 0, 2]  # the space bar was toggled by the script at frame 30
+
+
+def _script_from_scratch(mouse, keys, frame):
+    """The script read from its first event up to ``frame``: the oracle for the player."""
+    x = y = cx = cy = 0.0
+    held, press = False, -1
+    for ev in mouse:
+        if ev.frame > frame:
+            break
+        if ev.down:
+            if not held:
+                cx, cy, press = ev.x, ev.y, ev.frame
+            x, y, held = ev.x, ev.y, True
+        else:
+            held = False
+    m = (0.0, 0.0, 0.0, 0.0) if press < 0 else (
+        x, y, cx if held else -abs(cx), cy if held and press == frame else -abs(cy))
+    rows = [bytearray(256) for _ in range(3)]  # down, pressed, toggled
+    for ev in keys:
+        if ev.frame > frame:
+            break
+        if ev.down and not rows[0][ev.keycode]:
+            rows[2][ev.keycode] ^= 255
+            if ev.frame == frame:
+                rows[1][ev.keycode] = 255
+        rows[0][ev.keycode] = 255 if ev.down else 0
+    return m, b"".join(map(bytes, rows))
+
+
+def test_a_script_played_forward_is_the_script_read_from_the_start_on_each_frame():
+    import random
+
+    from shadertoy_cli.render.plan import Script, ScriptPlayer
+
+    rng = random.Random(12)
+    mouse = sorted((MouseEvent(rng.randrange(60), rng.uniform(0, 99), rng.uniform(0, 99),
+                               rng.random() < 0.6) for _ in range(25)), key=lambda e: e.frame)
+    keys = sorted((KeyEvent(rng.randrange(60), rng.choice([32, 37, 65]), rng.random() < 0.5)
+                   for _ in range(40)), key=lambda e: e.frame)
+    player = ScriptPlayer(Script(tuple(mouse), tuple(keys)))
+    # forward, frame by frame and in jumps, the same frame twice, and back
+    for n in list(range(0, 65)) + [64, 30, 30, 31, 5, 70, 12, 59, 60]:
+        assert player.at(n) == _script_from_scratch(mouse, keys, n), n
+    assert (mouse_at(mouse, 40), keyboard_at(keys, 40).texture()) == _script_from_scratch(
+        mouse, keys, 40)

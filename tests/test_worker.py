@@ -21,7 +21,7 @@ from shadertoy_cli.frame import FrameInputs, single_frame, timeline
 from shadertoy_cli.passes import Pass, PassKind
 from shadertoy_cli.render import worker as workers
 from shadertoy_cli.render.api import iter_frames, render_frame, warm_up
-from shadertoy_cli.render.plan import InOrder, frames_per_reply, hand_back, plan_frames
+from shadertoy_cli.render.plan import FrameRun, InOrder, frames_per_reply, hand_back, plan_run
 from shadertoy_cli.render.protocol import Failed, FramesRequest
 from shadertoy_cli.shader import Shader, load_shader
 
@@ -81,7 +81,7 @@ def test_a_failure_in_the_worker_arrives_as_its_own_class_with_its_place():
 
 def test_an_unexpected_exception_in_the_worker_is_an_internal_error_with_its_traceback():
     w = workers.shared()
-    w.send(FramesRequest(None, (2, 2), (FrameInputs(),), (True,)))  # type: ignore[arg-type]
+    w.send(FramesRequest(None, (2, 2), FrameRun((FrameInputs(),))))  # type: ignore[arg-type]
     with pytest.raises(errors.ShadertoyError) as e:
         w.receive(time.monotonic() + 60, late="", doing="compiling")
     assert type(e.value) is errors.ShadertoyError
@@ -99,12 +99,16 @@ def test_hand_back_leaves_each_frame_as_soon_as_it_can_and_keeps_it_no_longer():
     with_buffer = Shader({"Image": Pass("Image", PassKind.IMAGE, code),
                           "Buffer A": Pass("Buffer A", PassKind.BUFFER, code)})
     asked = [single_frame(frame=n) for n in (5, 2, 5, 0)]
-    drawn, emit = plan_frames(with_buffer, asked)
-    assert [f.frame for f, e in zip(drawn, emit) if e] == [0, 2, 5]  # each drawn once
+    run = plan_run(with_buffer, asked)
+    assert [f.frame for f, e in run if e] == [0, 2, 5]  # each drawn once
+    assert [f.frame for f in run.sent] == [0, 2, 5] and len(run) == 6
     # each frame's deadline covers the frames drawn unseen before it
-    assert frames_per_reply(emit) == ([1, 2, 3], 0)
+    assert run.replies() == frames_per_reply([e for _, e in run]) == ([1, 2, 3], 0)
     assert frames_per_reply([True, False, False]) == ([1], 2)
-    order = hand_back(asked, drawn, emit)
+    two = FrameRun.history(asked[1:2])  # frame 2: cut as a farm cuts it
+    assert (two.replies(), two.part(0, 2).replies(), two.part(1, 3).replies()) == (
+        ([3], 0), ([], 2), ([2], 0))
+    order = hand_back(asked, run)
     assert order == [2, 1, 2, 0]
     q: InOrder[str] = InOrder(order)
     assert q.put("f0") == []  # frame 0 is asked last
@@ -113,8 +117,8 @@ def test_hand_back_leaves_each_frame_as_soon_as_it_can_and_keeps_it_no_longer():
     assert q.held == {}
     # without history, the frames are drawn as asked and handed back as they come
     plain = image("c = vec4(0.0);")
-    drawn, emit = plan_frames(plain, asked)
-    assert hand_back(asked, drawn, emit) == [0, 1, 2, 3]
+    run = plan_run(plain, asked)
+    assert [f.frame for f, e in run] == [5, 2, 5, 0] and hand_back(asked, run) == [0, 1, 2, 3]
 
 
 def test_frames_asked_out_of_order_or_twice_come_back_in_the_order_asked(tmp_path):

@@ -149,7 +149,7 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
     if r.resume is not None:
         segments.insert(0, (r.resume.frame, r.resume))
     with open_client(job.cluster, job.workers) as client:
-        farm_plan = plan(shader, r.size, r.frames, r.emit, options,
+        farm_plan = plan(shader, r.size, r.run, options,
                          workers=job.workers or worker_threads(client), chunk=job.chunk,
                          segments=segments, keep_last_state=final_state is not None,
                          encode=encode)

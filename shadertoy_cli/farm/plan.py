@@ -17,7 +17,7 @@ from typing import Any, Sequence
 from shadertoy_cli.errors import format_message
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import CUBE_SIZE
-from shadertoy_cli.render.plan import needs_history
+from shadertoy_cli.render.plan import FrameRun, needs_history
 from shadertoy_cli.shader import Shader
 
 #: At most this many frames per task by default: enough to amortise a task's compile (about
@@ -41,12 +41,12 @@ class RenderOptions:
 
 @dataclass(frozen=True)
 class Chunk:
-    """One task: frames drawn in order by one worker, those flagged in ``emit`` sent back."""
+    """One task: the frames of ``run`` drawn in order by one worker, those it flags sent back
+    (a part of a simulation's history travels as its span, not frame by frame)."""
 
     shader: Shader
     size: tuple[int, int]
-    frames: tuple[FrameInputs, ...]
-    emit: tuple[bool, ...]
+    run: FrameRun
     options: RenderOptions
     #: start from the end state of the chunk before it in the plan (a simulation's chain)
     chained: bool = False
@@ -61,13 +61,19 @@ class Chunk:
     @property
     def label(self) -> str:
         """``frames A-B`` of the frames sent back (or drawn, when none is)."""
-        shown = [f.frame for f, e in zip(self.frames, self.emit) if e] or [
-            f.frame for f in self.frames]
-        return f"frames {shown[0]}-{shown[-1]}" if len(shown) > 1 else f"frame {shown[0]}"
+        sent = self.run.sent
+        ends = (sent[0], sent[-1]) if sent else (self.run.first(), self.run.last())
+        a, b = (f.frame if f is not None else 0 for f in ends)
+        return f"frames {a}-{b}" if a != b else f"frame {a}"
+
+    @property
+    def frames(self) -> list[FrameInputs]:
+        """Every frame the task draws (made one by one: for tests and messages)."""
+        return list(self.run.inputs())
 
     @property
     def outputs(self) -> int:
-        return sum(self.emit)
+        return self.run.outputs
 
 
 @dataclass(frozen=True)
@@ -95,27 +101,26 @@ def chunk_size(outputs: int, workers: int, asked: int | None = None) -> int:
     return max(1, min(MAX_CHUNK, math.ceil(outputs / (CHUNKS_PER_WORKER * max(1, workers)))))
 
 
-def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
-         emit: Sequence[bool], options: RenderOptions, *, workers: int,
+def plan(shader: Shader, size: tuple[int, int], run: FrameRun, options: RenderOptions, *,
+         workers: int,
          chunk: int | None = None, segments: Sequence[tuple[int, Any]] = (),
          keep_last_state: bool = False, encode: str | None = None) -> FarmPlan:
-    """Cut ``frames`` (as :func:`shadertoy_cli.render.job.resolve` planned them: with history
+    """Cut ``run`` (as :func:`shadertoy_cli.render.job.resolve` planned it: with history
     from frame 0 for a simulation) into tasks.
 
     ``segments`` are ``(frame, state)`` pairs: a simulation's frames from ``frame`` on may
     start from ``state`` instead of from the frames before. ``keep_last_state`` asks the last
     chunk for its end state (``--save-state``); ``encode`` has the workers encode each frame
     as a file of that extension (:attr:`Chunk.encode`)."""
-    frames, emit = list(frames), list(emit)
-    n = chunk_size(sum(emit), workers, chunk)
+    n = chunk_size(run.outputs, workers, chunk)
     if not needs_history(shader):
-        return FarmPlan([Chunk(shader, size, tuple(frames[i:i + n]), tuple(emit[i:i + n]),
-                               options, encode=encode) for i in range(0, len(frames), n)])
+        return FarmPlan([Chunk(shader, size, run.part(i, i + n), options, encode=encode)
+                         for i in range(0, len(run), n)])
     starts = sorted(segments, key=lambda s: s[0])
     # each segment: its first position in frames, and the state it starts from
     bounds: list[tuple[int, Any]] = []
     for frame, state in starts:
-        at = next((i for i, f in enumerate(frames) if f.frame == frame), None)
+        at = run.position(frame)
         if at is not None and (not bounds or at > bounds[-1][0]):
             bounds.append((at, state))
     if not bounds or bounds[0][0] > 0:
@@ -123,13 +128,12 @@ def plan(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
     chunks: list[Chunk] = []
     for s, (lo, state) in enumerate(bounds):
         last = s + 1 == len(bounds)
-        hi = len(frames) if last else bounds[s + 1][0]
-        if not any(emit[lo:hi]) and not (last and keep_last_state):
+        hi = len(run) if last else bounds[s + 1][0]
+        if not run.part(lo, hi).outputs and not (last and keep_last_state):
             continue  # history that a later segment's state makes unnecessary
         for i in range(lo, hi, n):
             j = min(i + n, hi)
-            chunks.append(Chunk(shader, size, tuple(frames[i:j]), tuple(emit[i:j]), options,
-                                chained=i > lo, state=state if i == lo else None,
+            chunks.append(Chunk(shader, size, run.part(i, j), options, chained=i > lo, state=state if i == lo else None,
                                 keep_state=j < hi, encode=encode))
     if keep_last_state:
         chunks[-1] = replace(chunks[-1], keep_state=True)

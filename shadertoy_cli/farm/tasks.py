@@ -63,7 +63,7 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
     o = chunk.options
     with _GL_LOCK, tempfile.TemporaryDirectory(prefix="shadertoy-farm-") as tmp:
         drawn = iter_frames(
-            chunk.shader, chunk.size, list(chunk.frames), emit=list(chunk.emit),
+            chunk.shader, chunk.size, chunk.run,
             float_output=o.float_output, zero_init=o.zero_init, stand_in=o.stand_in,
             timeout=o.timeout, compile_timeout=o.compile_timeout, cube_size=o.cube_size,
             resume=start, final_state=final, stats=stats)

@@ -20,7 +20,8 @@ from shadertoy_cli.frame import MAX_SIZE, FrameInputs
 from shadertoy_cli.passes import CUBE_SIZE
 from shadertoy_cli.render import worker as workers
 from shadertoy_cli.render.worker import warm_up  # noqa: F401  (public here too)
-from shadertoy_cli.render.plan import InOrder, frames_per_reply, hand_back, plan_frames
+from shadertoy_cli.render.plan import (FrameRun, InOrder, hand_back,  # noqa: F401
+                                       plan_frames, plan_run)
 from shadertoy_cli.render.protocol import (Block, BufferState, Compiled, Done, Drawn, Frame,
                                            FramesRequest, Info, InfoRequest, Reply,
                                            SoundRequest)
@@ -88,7 +89,7 @@ def _done_late(limit: float | None, trailing: int) -> str:
 def iter_frames(
     shader: Shader,
     size: tuple[int, int],
-    frames: Sequence[FrameInputs],
+    frames: Sequence[FrameInputs] | FrameRun,
     *,
     float_output: bool = False,
     zero_init: bool = True,
@@ -110,7 +111,9 @@ def iter_frames(
     ``emit``, a shader with buffers is simulated from frame 0 so each frame reaches the site's
     state (once, however the frames asked are ordered), and the manifest's scripted input is
     applied. With ``emit`` the caller has planned the frames: those flagged False are drawn
-    (advancing buffers) but not sent back. Making the context and compiling must finish within
+    (advancing buffers) but not sent back. ``frames`` may also be a
+    :class:`~shadertoy_cli.render.plan.FrameRun` the caller planned (:func:`plan_run`): a
+    history of any length then costs what its frames asked for do, here and in the worker. Making the context and compiling must finish within
     ``compile_timeout`` seconds and each frame within ``timeout``, else the worker is killed
     and :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
     ``tile`` (x, y, full width, full height) draws the ``size`` region at (x, y) of a larger
@@ -122,25 +125,32 @@ def iter_frames(
     contents; a shader without buffers has an empty one).
     """
     w, h = _check_size(size)
-    asked = list(frames)
-    if resume is not None and asked:
+    if isinstance(frames, FrameRun):  # planned by the caller: sent back in its order
+        if emit is not None:
+            raise ValueError("give emit with a list of frames, not with a FrameRun")
+        run = frames
+    else:
+        run = FrameRun.listed(list(frames), emit)
+    first = run.first()
+    if resume is not None and first is not None:
         from shadertoy_cli.render.state import check_resumable
 
-        check_resumable(resume, shader, (w, h), asked[0].fps, min(f.frame for f in asked),
-                        zero_init=zero_init, cube_size=cube_size)
-    if emit is None:
-        drawn, flags = plan_frames(shader, asked, resume.frame if resume else 0)
-        order = hand_back(asked, drawn, flags)
+        start = first.frame if run.span is not None else min(f.frame for f in run.frames)
+        check_resumable(resume, shader, (w, h), first.fps, start, zero_init=zero_init,
+                        cube_size=cube_size)
+    if emit is None and not isinstance(frames, FrameRun):  # plan the history and the script
+        asked = run.frames
+        run = plan_run(shader, asked, resume.frame if resume else 0)
+        order = hand_back(asked, run)
     else:
-        drawn, flags = asked, list(emit)
-        order = list(range(sum(flags)))
+        order = list(range(run.outputs))
     checks.precheck(shader)  # the site's rules first, in the same words as `shadertoy lint`
-    sent = [f for f, e in zip(drawn, flags) if e]
-    counts, trailing = frames_per_reply(flags)
+    sent = run.sent
+    counts, trailing = run.replies()
     worker = workers.shared()
-    keep_state = final_state is not None and bool(drawn)
-    worker.send(FramesRequest(shader, (w, h), tuple(drawn), tuple(flags), float_output,
-                              zero_init, draw_only, stand_in, cube_size, tile,
+    keep_state = final_state is not None and bool(len(run))
+    worker.send(FramesRequest(shader, (w, h), run, float_output, zero_init, draw_only,
+                              stand_in, cube_size, tile,
                               BufferState(resume.buffers) if resume is not None else None,
                               keep_state))
     try:
@@ -167,7 +177,9 @@ def iter_frames(
                              doing="finishing the frames")
         if keep_state:
             assert final_state is not None
-            final_state.append(_state_after(shader, (w, h), drawn[-1],
+            last = run.last()
+            assert last is not None
+            final_state.append(_state_after(shader, (w, h), last,
                                             _expect(msg, BufferState).buffers, zero_init,
                                             cube_size))
             msg = worker.receive(_deadline(timeout), late=_done_late(timeout, 0),

@@ -27,7 +27,7 @@ from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, 
                                       iter_frames, render_sound_blocks)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
-from shadertoy_cli.render.plan import check_history, needs_history, plan_frames
+from shadertoy_cli.render.plan import FrameRun, check_history, needs_history, plan_run
 from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
                                         save_state)
 from shadertoy_cli.shader import Shader, input_files, load_shader
@@ -103,9 +103,9 @@ class ResolvedJob:
     shader: Shader
     spec: output.OutputSpec
     size: tuple[int, int]
-    #: every frame to draw (with history for buffers), and which of them are output
-    frames: list[FrameInputs]
-    emit: list[bool]
+    #: every frame to draw (with history for buffers) and which of them are output, held
+    #: compactly: a history of any length is its span and the frames asked for
+    run: FrameRun
     fps: float
     duration: float = 0.0  # audio only
     video: VideoPlan | None = None
@@ -115,8 +115,8 @@ class ResolvedJob:
 
     @property
     def outputs(self) -> list[FrameInputs]:
-        """The frames that are output, in order (``frames`` less those drawn for history)."""
-        return [f for f, e in zip(self.frames, self.emit) if e]
+        """The frames that are output, in order (those drawn less those drawn for history)."""
+        return list(self.run.sent)
 
 
 def _check_options(job: RenderJob) -> None:
@@ -170,7 +170,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if sound.blocks_for(duration)[1] < 1:
             raise UsageError(f"--duration {duration:g} s is less than one sample at "
                              f"{SAMPLE_RATE} Hz")
-        return ResolvedJob(shader, spec, (0, 0), [], [], 0.0, duration)
+        return ResolvedJob(shader, spec, (0, 0), FrameRun(()), 0.0, duration)
     if "Image" not in shader.passes:
         raise InputError("has no Image pass (image.glsl), so there is no picture to write; "
                          "render its Sound pass to a .wav", path=shader.path)
@@ -253,12 +253,11 @@ def resolve(job: RenderJob) -> ResolvedJob:
     # reaches the site's state
     states, resume = _states(job, shader, size, fps, frames)
     check_history(shader, frames, needs_history(shader), resume.frame if resume else 0)
-    frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
+    run = plan_run(shader, frames, resume.frame if resume else 0)
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
-        frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
-        emit = [True] * len(frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video, resume=resume,
-                       states=states)
+        run = FrameRun.listed(motion_blur.subframes(frames, job.motion_blur, job.shutter),
+                              script=run.script)
+    return ResolvedJob(shader, spec, size, run, fps, video=video, resume=resume, states=states)
 
 
 def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
@@ -421,7 +420,7 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         from shadertoy_cli.media.scanlines import BandWriter
 
         with BandWriter(spec.target, *r.size) as band_writer:
-            tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
+            tiles.render_tiled(r.shader, r.size, r.run, band_writer.write,
                                tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
                                float_output=spec.wants_float, progress=progress, **render_kw)
         return [spec.target]
@@ -440,8 +439,8 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         sequence_writer = EncodedSequenceWriter
     else:
         big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
-        frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
-                                  emit=r.emit, resume=r.resume, final_state=final, **render_kw)
+        frames_iter = iter_frames(r.shader, big, r.run, float_output=spec.wants_float,
+                                  resume=r.resume, final_state=final, **render_kw)
         frames_iter = motion_blur.average(frames_iter, job.motion_blur)
         frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
     try:
@@ -461,7 +460,7 @@ def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
                   sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
                   ) -> list[str]:
     spec = r.spec
-    total = sum(r.emit) // job.motion_blur
+    total = r.run.outputs // job.motion_blur
     if progress:
         progress(0, total)
     written: list[str] = []
@@ -526,7 +525,7 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     from shadertoy_cli.media import soundtrack
 
     assert r.video is not None
-    count = sum(r.emit) // job.motion_blur
+    count = r.run.outputs // job.motion_blur
     start = job.start or 0.0
     if job.no_audio:
         return None

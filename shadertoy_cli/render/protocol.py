@@ -6,7 +6,8 @@ raw message (``send_bytes``), which costs no pickling, and the parent's
 :meth:`~shadertoy_cli.render.worker.Worker.receive` puts them in ``data``.
 
 A job is answered by ``Compiled``, then one ``Frame`` / ``Drawn`` / ``Block`` per item sent
-back, then (for a ``FramesRequest`` with ``keep_state``) one ``BufferState``, then ``Done``; or, at any point, by ``Failed``, which carries the exception itself (a
+back, then (for a ``FramesRequest`` with ``keep_state``) one ``BufferState``, then ``Done``;
+or, at any point, by ``Failed``, which carries the exception itself (a
 :class:`ShadertoyError` pickles with its class and place). ``InfoRequest`` is answered by
 ``Info``; ``WarmUp`` by nothing.
 """
@@ -21,6 +22,7 @@ from typing import Union
 from shadertoy_cli.errors import ShadertoyError
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import CUBE_SIZE
+from shadertoy_cli.render.plan import FrameRun
 from shadertoy_cli.shader import Shader
 
 # --- jobs: parent -> worker -----------------------------------------------------------------
@@ -28,13 +30,15 @@ from shadertoy_cli.shader import Shader
 
 @dataclass(frozen=True)
 class FramesRequest:
-    """Draw ``frames`` of ``shader`` at ``size``, sending back those flagged in ``emit``."""
+    """Draw the frames of ``run`` with ``shader`` at ``size``, sending back those it flags.
+
+    ``run`` describes the frames (:class:`~shadertoy_cli.render.plan.FrameRun`): a history of
+    any length travels as its span, the frames asked for and the script, and the worker derives
+    each frame's :class:`FrameInputs` as it draws it."""
 
     shader: Shader
     size: tuple[int, int]
-    frames: tuple[FrameInputs, ...]
-    #: per frame: read it back and send it (False: drawn only to advance buffer state)
-    emit: tuple[bool, ...]
+    run: FrameRun
     float_output: bool = False
     zero_init: bool = True
     #: send ``Drawn`` (timings only) instead of ``Frame`` (no readback)

@@ -16,15 +16,14 @@ work up to GL's limit, at the cost of one simulation per tile.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
 from shadertoy_cli.errors import UsageError
-from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.render import motion_blur, supersample
 from shadertoy_cli.render.api import MAX_SIZE, iter_frames
-from shadertoy_cli.render.plan import needs_history
+from shadertoy_cli.render.plan import FrameRun, needs_history
 from shadertoy_cli.shader import Shader
 
 #: the largest still we write, each side
@@ -89,12 +88,12 @@ def check_tiling(shader: Shader, size: tuple[int, int], tile: tuple[int, int],
             f"every tile, and GL holds at most {MAX_SIZE} each side; make the still smaller")
 
 
-def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
-                 emit: Sequence[bool], write_band: Callable[[np.ndarray], None], *,
+def render_tiled(shader: Shader, size: tuple[int, int], run: FrameRun,
+                 write_band: Callable[[np.ndarray], None], *,
                  tile: tuple[int, int], ssaa: int = 1,
                  filter_name: str = supersample.DEFAULT_FILTER, float_output: bool = False,
                  progress: Callable[[int, int], None] | None = None, **render: Any) -> None:
-    """Draw the emitted frames of ``frames`` as one ``size`` still in tiles, their average
+    """Draw the emitted frames of ``run`` as one ``size`` still in tiles, their average
     (the sub-frames of ``--motion-blur``; usually there is one), and hand each band of rows,
     top first, to ``write_band``. ``render`` goes to
     :func:`~shadertoy_cli.render.api.iter_frames` (timeouts apply to each tile)."""
@@ -106,9 +105,9 @@ def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameIn
     for row in bands:
         band: np.ndarray | None = None
         for t in row:
-            drawn = iter_frames(shader, (t.rw, t.rh), frames, emit=emit,
+            drawn = iter_frames(shader, (t.rw, t.rh), run,
                                 float_output=float_output, tile=(t.rx, t.ry) + big, **render)
-            arr = next(motion_blur.average(drawn, sum(emit)))
+            arr = next(motion_blur.average(drawn, run.outputs))
             if ssaa > 1:
                 arr = supersample.downsample(arr, ssaa, filter_name, full=size,
                                              origin=(t.rx, t.ry), box=(t.x, t.y, t.w, t.h))

@@ -198,7 +198,7 @@ def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None
         r.finish()
         out.send(Compiled(context_s, time.perf_counter() - t0))
         out.flush()  # in the parent's hands before drawing starts: its deadline is its own
-        for inputs, emit in zip(job.frames, job.emit):
+        for inputs, emit in job.run:  # each frame's inputs made as it is drawn
             t1 = time.perf_counter()
             r.draw(inputs)
             if not emit:
