@@ -346,3 +346,67 @@ def test_a_cubemap_face_symlinked_out_of_its_folder_is_refused(tmp_path):
         cubemap_faces(sky)
     assert str(e.value) == (f"{sky / 'f3.png'}: error: leads (through a symlink) to {secret}, "
                             "outside its cubemap folder; copy the file in")
+
+
+# --- reading media has a deadline of its own -----------------------------------------------
+
+def test_the_worker_reads_the_media_before_compiling_and_says_when_it_is_done(tmp_path):
+    """Each media file is announced before it is read (so the parent can name a slow one),
+    then the end of reading, then the compile; the picture is the texture's."""
+    import time
+
+    from shadertoy_cli.render import worker as workers
+    from shadertoy_cli.render.plan import FrameRun
+    from shadertoy_cli.render.protocol import (Compiled, Done, Frame, FramesRequest, MediaRead,
+                                               Reading)
+    from shadertoy_cli.frame import FrameInputs
+
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "t.png" }\n'
+                         '[buffer_a]\niChannel0 = { texture = "t.png" }\n'
+                         'iChannel1 = { volume = "v.bin" }\n')
+    (d / "buffer_a.glsl").write_text("void mainImage(out vec4 c, in vec2 f) "
+                                     "{ c = texture(iChannel1, vec3(0.5)); }\n")
+    write_still(d / "t.png", np.full((2, 2, 4), (10, 20, 30, 255), np.uint8))
+    write_volume(d / "v.bin", np.zeros((2, 2, 2, 1), np.uint8))
+    shader = load_shader(d)
+    w = workers.shared()
+    w.send(FramesRequest(shader, (2, 2), FrameRun((FrameInputs(),))))
+    replies = []
+    while not replies or not isinstance(replies[-1], Done):
+        replies.append(w.receive(time.monotonic() + 60, late="late", doing="testing"))
+    workers.release(w)
+    kinds = [type(m) for m in replies]
+    assert kinds == [Reading, Reading, MediaRead, Compiled, Frame, Done]
+    assert {m.path for m in replies[:2]} == {str(d / "t.png"), str(d / "v.bin")}  # once each
+    assert tuple(np.frombuffer(replies[4].data, np.uint8)[:4]) == (10, 20, 30, 255)
+
+
+def test_a_read_past_read_timeout_names_the_file_and_leaves_no_worker(tmp_path):
+    """A 2048x2048 PNG takes tens of milliseconds to decode (more on a loaded machine), far past
+    a 1 ms --read-timeout: the render stops with one line naming the file, not "compiling took
+    longer", and the GL worker is killed."""
+    from PIL import Image
+
+    from shadertoy_cli.render import worker as workers
+
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "big.png" }\n')
+    Image.new("RGBA", (2048, 2048), (200, 100, 50, 255)).save(d / "big.png", compress_level=1)
+    out = tmp_path / "x.png"
+    r = CliRunner().invoke(cli, ["render", str(d), "-o", str(out), "--size", "4x4",
+                                 "--read-timeout", "0.001"])
+    assert r.exit_code == 1, r.output
+    assert r.stderr == (f"{d}: error: reading {d / 'big.png'} took longer than 0.001 s (raise "
+                        "--read-timeout to allow more)\n")
+    assert not out.exists()
+    w = workers._shared
+    assert w is None or not w.proc.is_alive()
+    # with the default deadline the same render reads the file and draws
+    r = CliRunner().invoke(cli, ["render", str(d), "-o", str(out), "--size", "4x4"])
+    assert r.exit_code == 0, r.output
+    assert read_image(out)[0, 0].tolist() == [200, 100, 50, 255]
+
+
+def test_read_timeout_is_checked_as_the_other_deadlines_are(tmp_path):
+    r = run("render", str(tmp_path / "none.glsl"), "-o", str(tmp_path / "x.png"),
+            "--read-timeout", "nan")
+    assert r.exit_code == 2 and "--read-timeout must be a finite number" in r.output

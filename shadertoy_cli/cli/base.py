@@ -191,6 +191,12 @@ compile_timeout_option = click.option(
     "--compile-timeout", type=float, default=60.0, show_default=True,
     callback=positive("--compile-timeout", maximum=MAX_TIMEOUT),
     help="Seconds making the GL context and compiling every pass may take.")
+#: ``--read-timeout``: render and watch
+read_timeout_option = click.option(
+    "--read-timeout", type=float, default=60.0, show_default=True,
+    callback=positive("--read-timeout", maximum=MAX_TIMEOUT),
+    help="Seconds reading and decoding each media file (texture, cubemap, volume, "
+         "--stand-in) may take, apart from compiling.")
 
 
 def cluster_options(what: str) -> Callable[[Any], Any]:

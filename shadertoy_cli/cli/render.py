@@ -10,7 +10,8 @@ import click
 
 from shadertoy_cli.cli.base import (CONTEXT_SETTINGS, DateType, FpsType, FramesType, MouseType,
                                     ShardType, SizeType, cluster_options,
-                                    compile_timeout_option, positive, timeout_option)
+                                    compile_timeout_option, positive, read_timeout_option,
+                                    timeout_option)
 from shadertoy_cli.frame import DEFAULT_DATE, MAX_FPS, MAX_FRAMES, MAX_IFRAME, MIN_FPS
 from shadertoy_cli.render.limits import MAX_GIF_FPS, MAX_WAV_DURATION, MIN_GIF_FPS_SHOWN
 
@@ -72,6 +73,7 @@ class BitrateType(click.ParamType):
               f"{DEFAULT_DATE.isoformat()}, fixed so renders are reproducible).")
 @timeout_option
 @compile_timeout_option
+@read_timeout_option
 @click.option("--stand-in", type=click.Path(exists=True, dir_okay=False),
               help="An image bound in place of inputs that cannot exist offline (webcam, mic, "
                    "music, video).")
@@ -123,7 +125,8 @@ class BitrateType(click.ParamType):
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
            nframes: int | tuple[int, int] | None, shard: tuple[int, int] | None, mouse: Any,
-           date: Any, timeout: float, compile_timeout: float, stand_in: str | None,
+           date: Any, timeout: float, compile_timeout: float, read_timeout: float,
+           stand_in: str | None,
            no_zero_init: bool, media_dir: str | None, shader_id: str | None, codec: str | None,
            crf: float | None, bitrate: int | None, pix_fmt: str | None, audio_file: str | None,
            no_audio: bool, ssaa: int, ssaa_filter: str, tile: Any, motion_blur: int,
@@ -160,6 +163,7 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         frames=nframes if isinstance(nframes, int) else None,
         frame_range=nframes if isinstance(nframes, tuple) else None, shard=shard,
         mouse=mouse, date=date, timeout=timeout, compile_timeout=compile_timeout,
+        read_timeout=read_timeout,
         zero_init=not no_zero_init, stand_in=stand_in, media=media_dir, shader_id=shader_id,
         codec=codec, crf=crf, bitrate=bitrate, pix_fmt=pix_fmt, audio=audio_file,
         no_audio=no_audio, ssaa=ssaa, ssaa_filter=ssaa_filter, tile=tile,

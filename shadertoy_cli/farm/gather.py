@@ -144,7 +144,7 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
               else load_path(locate(job.shader).resolve()))
     stand_in = str(Path(job.stand_in).resolve()) if job.stand_in else None
     options = RenderOptions(r.spec.wants_float, job.zero_init, stand_in, job.timeout,
-                            job.compile_timeout)
+                            job.compile_timeout, job.read_timeout)
     segments = [(st.frame, st) for st in r.states if r.resume is None or st.frame > r.resume.frame]
     if r.resume is not None:
         segments.insert(0, (r.resume.frame, r.resume))

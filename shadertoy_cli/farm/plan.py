@@ -36,6 +36,7 @@ class RenderOptions:
     stand_in: str | None = None
     timeout: float | None = None
     compile_timeout: float | None = None
+    read_timeout: float | None = None
     cube_size: int = CUBE_SIZE
 
 

@@ -66,6 +66,7 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
             chunk.shader, chunk.size, chunk.run,
             float_output=o.float_output, zero_init=o.zero_init, stand_in=o.stand_in,
             timeout=o.timeout, compile_timeout=o.compile_timeout, cube_size=o.cube_size,
+            read_timeout=o.read_timeout,
             resume=start, final_state=final, stats=stats)
         frames: list[Any]
         if chunk.encode:  # each frame encoded while the GL worker draws the next

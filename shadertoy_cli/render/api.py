@@ -3,7 +3,8 @@
 GL runs in a worker process that can be killed (:mod:`shadertoy_cli.render.worker`); these
 functions plan the frames (:mod:`shadertoy_cli.render.plan`), send the worker one job
 (:mod:`shadertoy_cli.render.protocol`) and hand back what it sends, each reply within its limit:
-compiling within ``compile_timeout``, each frame within ``timeout``.
+reading each media file within ``read_timeout``, compiling within ``compile_timeout``, each
+frame within ``timeout``.
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ from shadertoy_cli.render.worker import warm_up  # noqa: F401  (public here too)
 from shadertoy_cli.render.plan import (FrameRun, InOrder, hand_back,  # noqa: F401
                                        plan_frames, plan_run)
 from shadertoy_cli.render.protocol import (Block, BufferState, Compiled, Done, Drawn, Frame,
-                                           FramesRequest, Info, InfoRequest, Reply,
-                                           SoundRequest)
+                                           FramesRequest, Info, InfoRequest, MediaRead,
+                                           Reading, Reply, SoundRequest)
 from shadertoy_cli.shader import Shader
 
 if TYPE_CHECKING:
@@ -35,9 +36,13 @@ DEFAULT_TIMEOUT = 60.0
 #: Default limit for making the context and compiling every pass, in seconds: apart from the
 #: frames', since a cold compile of a big shader can take longer than one of its frames.
 DEFAULT_COMPILE_TIMEOUT = 60.0
+#: Default limit for reading and decoding one media file (texture, cubemap, volume, stand-in)
+#: in the worker, in seconds: apart from compiling's, so a slow read is named as one.
+DEFAULT_READ_TIMEOUT = 60.0
 
 _COMPILE_OPTION = "raise --compile-timeout to allow more"
 _FRAME_OPTION = "raise --timeout to allow more"
+_READ_OPTION = "raise --read-timeout to allow more"
 
 
 @dataclass(frozen=True)
@@ -72,6 +77,37 @@ def _compile_late(limit: float | None, what: str = "every pass") -> str:
             f"within {limit or 0:g} s ({_COMPILE_OPTION})")
 
 
+def _read_late(path: str, limit: float | None) -> str:
+    return f"reading {path} took longer than {limit or 0:g} s ({_READ_OPTION})"
+
+
+def _compiled(worker: workers.Worker, compile_timeout: float | None,
+              read_timeout: float | None, what: str, doing: str) -> Compiled:
+    """Wait for the job's media files to be read, each within ``read_timeout`` (a late one is
+    named), then for ``Compiled``: making the context and compiling get ``compile_timeout``,
+    the time spent reading not counted."""
+    deadline = _deadline(compile_timeout)
+    reading: str | None = None  # the file being read
+    started = 0.0
+    while True:
+        if reading is None:
+            msg = worker.receive(deadline, late=_compile_late(compile_timeout, what),
+                                 doing=doing)
+        else:
+            msg = worker.receive(_deadline(read_timeout), late=_read_late(reading, read_timeout),
+                                 doing=f"reading {reading}")
+        if isinstance(msg, Reading):
+            if reading is None:
+                started = time.monotonic()
+            reading = msg.path
+        elif isinstance(msg, MediaRead):
+            if reading is not None and deadline is not None:
+                deadline += time.monotonic() - started
+            reading = None
+        else:
+            return _expect(msg, Compiled)
+
+
 def _frame_late(inputs: FrameInputs, limit: float | None, drawn: int) -> str:
     within = f"{limit or 0:g} s"
     if drawn > 1:  # the frames drawn silently before it share its deadline
@@ -95,6 +131,7 @@ def iter_frames(
     zero_init: bool = True,
     timeout: float | None = DEFAULT_TIMEOUT,
     compile_timeout: float | None = DEFAULT_COMPILE_TIMEOUT,
+    read_timeout: float | None = DEFAULT_READ_TIMEOUT,
     stats: list | None = None,
     draw_only: bool = False,
     emit: Sequence[bool] | None = None,
@@ -117,7 +154,10 @@ def iter_frames(
     ``compile_timeout`` seconds and each frame within ``timeout``, else the worker is killed
     and :class:`RenderTimeout` raised. ``stats``, when given, receives a :class:`RenderStats`.
     ``tile`` (x, y, full width, full height) draws the ``size`` region at (x, y) of a larger
-    image, with that image's fragCoord and iResolution (see :class:`FramesRequest`).
+    image, with that image's fragCoord and iResolution (see :class:`FramesRequest`). Each
+    media file (texture, cubemap, volume, ``stand_in``) is read and decoded in the worker
+    before compiling, within ``read_timeout`` seconds each; that time is not counted against
+    ``compile_timeout``.
 
     ``resume`` (a :class:`~shadertoy_cli.render.state.SimState`) starts the buffers from a saved
     state instead of frame 0: the frames must then start at or after its frame. ``final_state``,
@@ -154,9 +194,7 @@ def iter_frames(
                               BufferState(resume.buffers) if resume is not None else None,
                               keep_state))
     try:
-        compiled = _expect(worker.receive(_deadline(compile_timeout),
-                                          late=_compile_late(compile_timeout),
-                                          doing="compiling"), Compiled)
+        compiled = _compiled(worker, compile_timeout, read_timeout, "every pass", "compiling")
         draw_s = read_s = 0.0
         dtype = np.float32 if float_output else np.uint8
         in_order: InOrder[np.ndarray] = InOrder(order)
@@ -220,17 +258,17 @@ def render_frames(shader: Shader, size: tuple[int, int], frames: Iterable[FrameI
 def render_sound_blocks(shader: Shader, blocks: int, inputs: FrameInputs = FrameInputs(), *,
                         timeout: float | None = DEFAULT_TIMEOUT,
                         compile_timeout: float | None = DEFAULT_COMPILE_TIMEOUT,
+                        read_timeout: float | None = DEFAULT_READ_TIMEOUT,
                         ) -> Iterator[np.ndarray]:
     """The Sound pass's first ``blocks`` 512x512 blocks as (512*512, 4) uint8 arrays.
-    Compiling must finish within ``compile_timeout`` seconds and each block within
-    ``timeout``."""
+    Each media file must be read within ``read_timeout`` seconds, compiling must finish
+    within ``compile_timeout`` and each block within ``timeout``."""
     checks.precheck(shader)
     worker = workers.shared()
     worker.send(SoundRequest(shader, blocks, inputs))
     try:
-        _expect(worker.receive(_deadline(compile_timeout),
-                               late=_compile_late(compile_timeout, "the Sound pass"),
-                               doing="compiling the Sound pass"), Compiled)
+        _compiled(worker, compile_timeout, read_timeout, "the Sound pass",
+                  "compiling the Sound pass")
         for b in range(blocks):
             msg = worker.receive(_deadline(timeout),
                                  late=f"block {b} of the Sound pass did not finish within "

@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 
 from shadertoy_cli.media import textures as inputs_mod
-from shadertoy_cli.passes import ChannelInput, InputKind, Sampler
+from shadertoy_cli.passes import BUFFER_PASSES, ChannelInput, InputKind, PassKind, Sampler
+from shadertoy_cli.shader import Shader
 
 GL_SRGB8_ALPHA8 = 0x8C43
 
@@ -22,11 +23,52 @@ def texture_key(ch: ChannelInput) -> str:
     return f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
 
 
-def load_texture(ctx: Any, ch: ChannelInput) -> tuple[Any, tuple[float, float, float]]:
-    """A texture, cubemap or volume input as a GL texture uploaded as the site uploads it,
-    and the iChannelResolution the site reports for it."""
+def read_key(ch: ChannelInput) -> str:
+    """Inputs with the same key are read from the same file(s) the same way."""
+    return f"{ch.kind.value}:{ch.source}"
+
+
+def media_inputs(shader: Shader, stand_in: str | None = None,
+                 sound: bool = False) -> list[ChannelInput]:
+    """The inputs read from files (textures, cubemaps, volumes, the ``--stand-in`` image in
+    place of an offline input) of the passes drawn (``sound``: of the Sound pass), each once,
+    in the order the passes load them."""
+    passes = ([shader.passes["Sound"]] if "Sound" in shader.passes else []) if sound else [
+        p for p in shader.in_render_order() if p.kind is not PassKind.SOUND]
+    found: dict[str, ChannelInput] = {}
+    for p in passes:
+        for ch in p.channels:
+            if ch is None or (ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP)
+                              and ch.source in BUFFER_PASSES):
+                continue
+            if ch.kind is InputKind.UNAVAILABLE and stand_in is not None:
+                ch = ChannelInput(InputKind.TEXTURE, stand_in, ch.sampler)
+            if ch.kind in (InputKind.TEXTURE, InputKind.CUBEMAP, InputKind.VOLUME):
+                found.setdefault(read_key(ch), ch)
+    return list(found.values())
+
+
+def read_input(ch: ChannelInput) -> Any:
+    """A file input decoded, as :func:`load_texture` uploads it: an (h, w, 4) image, six
+    faces, or a volume (the slow part: reading and decoding, no GL)."""
     if ch.kind is InputKind.TEXTURE:
-        a = inputs_mod.read_rgba(ch.source)
+        return inputs_mod.read_rgba(ch.source)
+    if ch.kind is InputKind.CUBEMAP:
+        return inputs_mod.cubemap_faces(ch.source)
+    if ch.kind is InputKind.VOLUME:
+        return inputs_mod.read_volume(ch.source)
+    raise ValueError(f"not a file input: {ch.kind}")
+
+
+def load_texture(ctx: Any, ch: ChannelInput,
+                 data: Any = None) -> tuple[Any, tuple[float, float, float]]:
+    """A texture, cubemap or volume input as a GL texture uploaded as the site uploads it,
+    and the iChannelResolution the site reports for it. ``data`` is the input as
+    :func:`read_input` read it (None: read it now)."""
+    if data is None and ch.kind in (InputKind.TEXTURE, InputKind.CUBEMAP, InputKind.VOLUME):
+        data = read_input(ch)
+    if ch.kind is InputKind.TEXTURE:
+        a = data
         if ch.sampler.vflip:
             a = a[::-1]  # the site's default: row 0 of the file is the top (v = 1)
         h, w = a.shape[:2]
@@ -38,7 +80,7 @@ def load_texture(ctx: Any, ch: ChannelInput) -> tuple[Any, tuple[float, float, f
                               dtype="f4")
         res = (float(w), float(h), 1.0)
     elif ch.kind is InputKind.CUBEMAP:
-        faces = inputs_mod.cubemap_faces(ch.source)
+        faces = list(data)
         n = faces[0].shape[0]
         if ch.sampler.vflip:
             # the site's upload (piLibs CreateTextureFromImage) flips every face and passes
@@ -54,7 +96,7 @@ def load_texture(ctx: Any, ch: ChannelInput) -> tuple[Any, tuple[float, float, f
         # Paint_Image sets no resolution for one; only Cube A reports its face size)
         res = (0.0, 0.0, 0.0)
     elif ch.kind is InputKind.VOLUME:
-        v = inputs_mod.read_volume(ch.source)
+        v = data
         d, h, w, c = v.shape
         tex = ctx.texture3d((w, h, d), c, v.tobytes(),
                             dtype="f1" if v.dtype == np.uint8 else "f4")

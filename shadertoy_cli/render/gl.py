@@ -24,7 +24,8 @@ from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputE
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, CUBE_SIZE, SOUND_BLOCK, ChannelInput,
                                   InputKind, Pass, PassKind, sound_input_problem)
-from shadertoy_cli.render.channels import (detach, load_texture, make_sampler, texture_key,
+from shadertoy_cli.render.channels import (detach, load_texture, make_sampler, read_key,
+                                           texture_key,
                                            unbound_texture)
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import (FRAG_OFFSET_UNIFORM, VERTEX_SHADER, Assembled, assemble,
@@ -276,8 +277,11 @@ class Renderer(GLOwner):
 
     def __init__(self, shader: Shader, size: tuple[int, int], *, float_output: bool = False,
                  zero_init: bool = True, ctx: Any = None, cube_size: int = CUBE_SIZE,
-                 stand_in: str | None = None, region: tuple[int, int, int, int] | None = None):
-        """``region`` (x, y, w, h; y down from the top) draws only that part of the Image pass
+                 stand_in: str | None = None, region: tuple[int, int, int, int] | None = None,
+                 media: dict[str, Any] | None = None):
+        """``media`` holds the file inputs already read (:func:`channels.read_input
+        <shadertoy_cli.render.channels.read_input>`, by ``read_key``; the rest are read here).
+        ``region`` (x, y, w, h; y down from the top) draws only that part of the Image pass
         of a ``size`` image, as a tile: ``fragCoord`` and ``iResolution`` stay those of the whole
         image (buffers, if any, are drawn whole), and :meth:`read` returns the region alone."""
         self.shader = shader
@@ -288,6 +292,7 @@ class Renderer(GLOwner):
         self.zero_init = zero_init
         self.cube_size = cube_size
         self.stand_in = stand_in
+        self.media = media or {}
         super().__init__(ctx)
         try:
             self._build()
@@ -408,7 +413,7 @@ class Renderer(GLOwner):
     def _load_texture(self, ch: ChannelInput) -> None:
         key = texture_key(ch)
         if key not in self._textures:
-            tex, res = load_texture(self.ctx, ch)
+            tex, res = load_texture(self.ctx, ch, self.media.get(read_key(ch)))
             self._textures[key] = (self._keep(tex), res)
 
     def _sampler(self, s: Any, cube_or_3d: bool) -> Any:
@@ -574,8 +579,9 @@ class SoundRenderer(GLOwner):
     """The Sound pass: ``mainSound`` drawn into 512x512 RGBA8 blocks exactly as the site does,
     each texel one stereo sample packed as 16 bits per channel (low byte, high byte)."""
 
-    def __init__(self, shader: Shader, *, ctx: Any = None):
+    def __init__(self, shader: Shader, *, ctx: Any = None, media: dict[str, Any] | None = None):
         super().__init__(ctx)
+        media = media or {}
         try:
             sound = shader.passes.get("Sound")
             if sound is None:
@@ -601,7 +607,7 @@ class SoundRenderer(GLOwner):
             for i, ch in enumerate(sound.channels):
                 if ch is None:
                     continue
-                tex, res[i] = load_texture(self.ctx, ch)
+                tex, res[i] = load_texture(self.ctx, ch, media.get(read_key(ch)))
                 smp = make_sampler(self.ctx, ch.sampler, False)
                 self.bindings.append((i, self._keep(tex), self._keep(smp)))
             self.resolutions = tuple(res)

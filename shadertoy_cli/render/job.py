@@ -23,8 +23,9 @@ from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES,
                                  frame_count, frame_span, mouse_uniform, shard_bounds,
                                  single_frame, timeline)
 from shadertoy_cli.render import motion_blur, supersample, tiles
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
-                                      iter_frames, render_sound_blocks)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_READ_TIMEOUT,
+                                      DEFAULT_TIMEOUT, MAX_SIZE, iter_frames,
+                                      render_sound_blocks)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
 from shadertoy_cli.render.plan import FrameRun, check_history, needs_history, plan_run
@@ -62,6 +63,8 @@ class RenderJob:
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
     compile_timeout: float = DEFAULT_COMPILE_TIMEOUT
+    #: seconds the GL worker may take to read and decode each media file
+    read_timeout: float = DEFAULT_READ_TIMEOUT
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
@@ -128,7 +131,8 @@ def _check_options(job: RenderJob) -> None:
             ("--duration", job.duration, {"open_min": True}),
             ("--timeout", job.timeout, {"open_min": True, "maximum": MAX_TIMEOUT}),
             ("--compile-timeout", job.compile_timeout, {"open_min": True,
-                                                        "maximum": MAX_TIMEOUT})):
+                                                        "maximum": MAX_TIMEOUT}),
+            ("--read-timeout", job.read_timeout, {"open_min": True, "maximum": MAX_TIMEOUT})):
         if value is not None:
             check_number(name, value, **kw)
     if job.frame is not None and not 0 <= job.frame <= MAX_IFRAME:
@@ -411,11 +415,13 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
-                                            compile_timeout=job.compile_timeout),
+                                            compile_timeout=job.compile_timeout,
+                                            read_timeout=job.read_timeout),
                         samples)
         return [spec.target]
     render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
-                                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+                                     compile_timeout=job.compile_timeout,
+                                     read_timeout=job.read_timeout, stand_in=job.stand_in)
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter
 
@@ -536,7 +542,8 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     rate = sound.SAMPLE_RATE
     first = round(start * rate)
     return soundtrack.sound_pass_track(
-        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout), first,
+        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout,
+                                      read_timeout=job.read_timeout), first,
         r.video.samples_at(count, rate), rate)
 
 

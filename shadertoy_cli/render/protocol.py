@@ -5,7 +5,9 @@ block's samples do not travel inside their message: the worker sends them right 
 raw message (``send_bytes``), which costs no pickling, and the parent's
 :meth:`~shadertoy_cli.render.worker.Worker.receive` puts them in ``data``.
 
-A job is answered by ``Compiled``, then one ``Frame`` / ``Drawn`` / ``Block`` per item sent
+A ``FramesRequest`` or ``SoundRequest`` is answered first by one ``Reading`` per media file
+(before the worker reads and decodes it) and ``MediaRead`` (every file read), then by
+``Compiled``, then one ``Frame`` / ``Drawn`` / ``Block`` per item sent
 back, then (for a ``FramesRequest`` with ``keep_state``) one ``BufferState``, then ``Done``;
 or, at any point, by ``Failed``, which carries the exception itself (a
 :class:`ShadertoyError` pickles with its class and place). ``InfoRequest`` is answered by
@@ -90,8 +92,23 @@ Request = Union[FramesRequest, SoundRequest, InfoRequest, WarmUp]
 
 
 @dataclass(frozen=True)
+class Reading:
+    """The worker starts reading (and decoding) the media file ``path``: the next reply is due
+    within the read deadline, and a late one names this file."""
+
+    path: str
+
+
+@dataclass(frozen=True)
+class MediaRead:
+    """Every media file of the job is read (in ``read_s`` seconds); compiling follows."""
+
+    read_s: float
+
+
+@dataclass(frozen=True)
 class Compiled:
-    """Every pass compiled and every input loaded: the job's frames follow."""
+    """Every pass compiled and every input uploaded: the job's frames follow."""
 
     #: seconds making the GL context took, if it was made for this job or by a warm-up since
     #: the previous job; else 0
@@ -160,4 +177,5 @@ class Failed:
 #: replies followed by a raw message of bytes (their ``data``)
 WITH_DATA = (Frame, Block)
 
-Reply = Union[Compiled, Frame, Drawn, Block, BufferState, Done, Info, Failed]
+Reply = Union[Reading, MediaRead, Compiled, Frame, Drawn, Block, BufferState, Done, Info,
+              Failed]

@@ -32,7 +32,8 @@ from typing import Any
 from shadertoy_cli.errors import RenderTimeout, ShadertoyError
 from shadertoy_cli.render.protocol import (WITH_DATA, Block, BufferState, Compiled, Done,
                                            Drawn, Failed, Frame, FramesRequest, Info,
-                                           InfoRequest, Reply, Request, SoundRequest, WarmUp)
+                                           InfoRequest, MediaRead, Reading, Reply, Request,
+                                           SoundRequest, WarmUp)
 
 #: How far the worker may draw ahead of the reader, in bytes of frames waiting to be sent.
 RUN_AHEAD_BYTES = 32 << 20
@@ -185,14 +186,32 @@ def serve(conn: Any, parent: int) -> None:
                 break
 
 
+def _read_media(job: FramesRequest | SoundRequest, out: Outbox) -> dict[str, Any]:
+    """Read and decode every media file of ``job`` before compiling, each announced to the
+    parent first (``Reading``), which gives each its own deadline; then ``MediaRead``."""
+    from shadertoy_cli.render.channels import media_inputs, read_input, read_key
+
+    t0 = time.perf_counter()
+    sound = isinstance(job, SoundRequest)
+    stand_in = None if isinstance(job, SoundRequest) else job.stand_in
+    media: dict[str, Any] = {}
+    for ch in media_inputs(job.shader, stand_in, sound=sound):
+        out.send(Reading(str(ch.source)))
+        media[read_key(ch)] = read_input(ch)
+    out.send(MediaRead(time.perf_counter() - t0))
+    return media
+
+
 def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None:
     from shadertoy_cli.render.gl import Renderer
 
+    media = _read_media(job, out)
     t0 = time.perf_counter()
     full = job.size if job.tile is None else (job.tile[2], job.tile[3])
     region = None if job.tile is None else (job.tile[0], job.tile[1]) + job.size
     with Renderer(job.shader, full, float_output=job.float_output, zero_init=job.zero_init,
-                  ctx=ctx, stand_in=job.stand_in, cube_size=job.cube_size, region=region) as r:
+                  ctx=ctx, stand_in=job.stand_in, cube_size=job.cube_size, region=region,
+                  media=media) as r:
         if job.start is not None:
             r.load_buffer_state(job.start.buffers)
         r.finish()
@@ -219,8 +238,9 @@ def _frames(job: FramesRequest, ctx: Any, out: Outbox, context_s: float) -> None
 def _sound(job: SoundRequest, ctx: Any, out: Outbox, context_s: float) -> None:
     from shadertoy_cli.render.gl import SoundRenderer
 
+    media = _read_media(job, out)
     t0 = time.perf_counter()
-    with SoundRenderer(job.shader, ctx=ctx) as snd:
+    with SoundRenderer(job.shader, ctx=ctx, media=media) as snd:
         out.send(Compiled(context_s, time.perf_counter() - t0))
         out.flush()
         for b in range(job.blocks):
