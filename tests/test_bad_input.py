@@ -138,6 +138,10 @@ CASES = [
     bad("WAV of a million seconds", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration",
         "1e6", code=USAGE, first="Error: --duration must be a finite number more than 0 and "
                                  "at most 3600, got 1e+06"),
+    bad("--motion-blur past the frame bound", "render", "{t}/ok.glsl", "-o", "{t}/x.gif",
+        "--frames", "50000", "--fps", "50", "--motion-blur", "3", code=USAGE,
+        first="Error: --motion-blur 3 draws 3 sub-frames for each of 50000 frames, 150000 in "
+              "all; one render draws at most 100000 (give fewer frames or sub-frames)"),
     bad("WAV of no samples", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration", "1e-9",
         code=USAGE, first="Error: --duration 1e-09 s is less than one sample at 44100 Hz"),
     bad("golden.toml that is /dev/zero", "golden", "check", "/dev/zero", code=USAGE,
@@ -392,6 +396,17 @@ def test_bad_input(case: Bad, tmp_path: Path, monkeypatch):
         before.pop(name, None)
         after.pop(name, None)
     assert after == before, "the case's folder changed"
+
+
+def test_motion_blur_up_to_the_frame_bound_is_planned(tmp_path):
+    """The bound counts sub-frames: 50,000 frames of 2 sub-frames are the 100,000 allowed."""
+    from shadertoy_cli.render.job import RenderJob, resolve
+
+    (tmp_path / "ok.glsl").write_text(OK)
+    r = resolve(RenderJob(shader=str(tmp_path / "ok.glsl"), output=str(tmp_path / "x.gif"),
+                          frames=50_000, fps=50, motion_blur=2))
+    assert len(r.run) == r.run.outputs == 100_000
+    assert [f.time for f in r.run.sent[:2]] == [0.25 / 50 / 2, 0.75 / 50 / 2]
 
 
 def test_every_case_has_a_distinct_id():

@@ -258,6 +258,11 @@ def resolve(job: RenderJob) -> ResolvedJob:
     states, resume = _states(job, shader, size, fps, frames)
     check_history(shader, frames, needs_history(shader), resume.frame if resume else 0)
     run = plan_run(shader, frames, resume.frame if resume else 0)
+    if job.motion_blur > 1 and len(run) * job.motion_blur > MAX_FRAMES:
+        raise UsageError(f"--motion-blur {job.motion_blur} draws {job.motion_blur} sub-frames "
+                         f"for each of {len(run)} frames, {len(run) * job.motion_blur} in all; "
+                         f"one render draws at most {MAX_FRAMES} (give fewer frames or "
+                         "sub-frames)")
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
         run = FrameRun.listed(motion_blur.subframes(frames, job.motion_blur, job.shutter),
                               script=run.script)
