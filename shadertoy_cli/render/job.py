@@ -23,11 +23,12 @@ from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES,
                                  frame_count, frame_span, mouse_uniform, shard_bounds,
                                  single_frame, timeline)
 from shadertoy_cli.render import motion_blur, supersample, tiles
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
-                                      iter_frames, render_sound_blocks)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_READ_TIMEOUT,
+                                      DEFAULT_TIMEOUT, MAX_SIZE, iter_frames,
+                                      render_sound_blocks)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
-from shadertoy_cli.render.plan import check_history, needs_history, plan_frames
+from shadertoy_cli.render.plan import FrameRun, check_history, needs_history, plan_run
 from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
                                         save_state)
 from shadertoy_cli.shader import Shader, input_files, load_shader
@@ -62,6 +63,8 @@ class RenderJob:
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
     compile_timeout: float = DEFAULT_COMPILE_TIMEOUT
+    #: seconds the GL worker may take to read and decode each media file
+    read_timeout: float = DEFAULT_READ_TIMEOUT
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
@@ -103,9 +106,9 @@ class ResolvedJob:
     shader: Shader
     spec: output.OutputSpec
     size: tuple[int, int]
-    #: every frame to draw (with history for buffers), and which of them are output
-    frames: list[FrameInputs]
-    emit: list[bool]
+    #: every frame to draw (with history for buffers) and which of them are output, held
+    #: compactly: a history of any length is its span and the frames asked for
+    run: FrameRun
     fps: float
     duration: float = 0.0  # audio only
     video: VideoPlan | None = None
@@ -115,8 +118,8 @@ class ResolvedJob:
 
     @property
     def outputs(self) -> list[FrameInputs]:
-        """The frames that are output, in order (``frames`` less those drawn for history)."""
-        return [f for f, e in zip(self.frames, self.emit) if e]
+        """The frames that are output, in order (those drawn less those drawn for history)."""
+        return list(self.run.sent)
 
 
 def _check_options(job: RenderJob) -> None:
@@ -128,7 +131,8 @@ def _check_options(job: RenderJob) -> None:
             ("--duration", job.duration, {"open_min": True}),
             ("--timeout", job.timeout, {"open_min": True, "maximum": MAX_TIMEOUT}),
             ("--compile-timeout", job.compile_timeout, {"open_min": True,
-                                                        "maximum": MAX_TIMEOUT})):
+                                                        "maximum": MAX_TIMEOUT}),
+            ("--read-timeout", job.read_timeout, {"open_min": True, "maximum": MAX_TIMEOUT})):
         if value is not None:
             check_number(name, value, **kw)
     if job.frame is not None and not 0 <= job.frame <= MAX_IFRAME:
@@ -170,7 +174,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if sound.blocks_for(duration)[1] < 1:
             raise UsageError(f"--duration {duration:g} s is less than one sample at "
                              f"{SAMPLE_RATE} Hz")
-        return ResolvedJob(shader, spec, (0, 0), [], [], 0.0, duration)
+        return ResolvedJob(shader, spec, (0, 0), FrameRun(()), 0.0, duration)
     if "Image" not in shader.passes:
         raise InputError("has no Image pass (image.glsl), so there is no picture to write; "
                          "render its Sound pass to a .wav", path=shader.path)
@@ -253,12 +257,16 @@ def resolve(job: RenderJob) -> ResolvedJob:
     # reaches the site's state
     states, resume = _states(job, shader, size, fps, frames)
     check_history(shader, frames, needs_history(shader), resume.frame if resume else 0)
-    frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
+    run = plan_run(shader, frames, resume.frame if resume else 0)
+    if job.motion_blur > 1 and len(run) * job.motion_blur > MAX_FRAMES:
+        raise UsageError(f"--motion-blur {job.motion_blur} draws {job.motion_blur} sub-frames "
+                         f"for each of {len(run)} frames, {len(run) * job.motion_blur} in all; "
+                         f"one render draws at most {MAX_FRAMES} (give fewer frames or "
+                         "sub-frames)")
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
-        frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
-        emit = [True] * len(frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video, resume=resume,
-                       states=states)
+        run = FrameRun.listed(motion_blur.subframes(frames, job.motion_blur, job.shutter),
+                              script=run.script)
+    return ResolvedJob(shader, spec, size, run, fps, video=video, resume=resume, states=states)
 
 
 def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
@@ -412,16 +420,18 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
-                                            compile_timeout=job.compile_timeout),
+                                            compile_timeout=job.compile_timeout,
+                                            read_timeout=job.read_timeout),
                         samples)
         return [spec.target]
     render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
-                                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+                                     compile_timeout=job.compile_timeout,
+                                     read_timeout=job.read_timeout, stand_in=job.stand_in)
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter
 
         with BandWriter(spec.target, *r.size) as band_writer:
-            tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
+            tiles.render_tiled(r.shader, r.size, r.run, band_writer.write,
                                tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
                                float_output=spec.wants_float, progress=progress, **render_kw)
         return [spec.target]
@@ -440,8 +450,8 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         sequence_writer = EncodedSequenceWriter
     else:
         big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
-        frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
-                                  emit=r.emit, resume=r.resume, final_state=final, **render_kw)
+        frames_iter = iter_frames(r.shader, big, r.run, float_output=spec.wants_float,
+                                  resume=r.resume, final_state=final, **render_kw)
         frames_iter = motion_blur.average(frames_iter, job.motion_blur)
         frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
     try:
@@ -461,7 +471,7 @@ def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
                   sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
                   ) -> list[str]:
     spec = r.spec
-    total = sum(r.emit) // job.motion_blur
+    total = r.run.outputs // job.motion_blur
     if progress:
         progress(0, total)
     written: list[str] = []
@@ -526,7 +536,7 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     from shadertoy_cli.media import soundtrack
 
     assert r.video is not None
-    count = sum(r.emit) // job.motion_blur
+    count = r.run.outputs // job.motion_blur
     start = job.start or 0.0
     if job.no_audio:
         return None
@@ -537,7 +547,8 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     rate = sound.SAMPLE_RATE
     first = round(start * rate)
     return soundtrack.sound_pass_track(
-        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout), first,
+        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout,
+                                      read_timeout=job.read_timeout), first,
         r.video.samples_at(count, rate), rate)
 
 
