@@ -321,3 +321,168 @@ def test_export_may_not_write_over_the_folder_it_exports(tmp_path):
         2, f"Error: -o {d / 'image.glsl'} would overwrite {d / 'image.glsl'}, a file of the "
            "folder being exported; choose another output")
     assert (d / "image.glsl").read_text() == FLAT
+
+
+# --- outputs that are symlinks: written through, the link stays -----------------------------
+
+SOUND = str(Path(__file__).resolve().parent.parent / "shaders" / "sound")
+
+#: (-o name, the shader, more options): one per writer
+THROUGH = [
+    ("o.png", MOVING, ["--size", "8x4"]),
+    ("o.exr", MOVING, ["--size", "8x4"]),
+    ("o.jpg", MOVING, ["--size", "8x4"]),
+    ("o.gif", MOVING, ["--size", "8x4", "--frames", "3"]),
+    ("o.mp4", MOVING, ["--size", "16x8", "--frames", "3"]),
+    ("o.wav", SOUND, ["--duration", "0.05"]),
+    ("o.png", MOVING, ["--size", "64x64", "--tile", "32x32"]),  # the band writer
+]
+
+
+def _shader_arg(tmp_path: Path, shader: str) -> str:
+    if os.path.isdir(shader):
+        return shader
+    p = tmp_path / "m.glsl"
+    p.write_text(shader)
+    return str(p)
+
+
+@pytest.mark.parametrize("name, shader, extra", THROUGH, ids=[
+    "png", "exr", "jpeg", "gif", "mp4", "wav", "tiled"])
+def test_an_output_that_is_a_symlink_is_written_through(tmp_path, name, shader, extra):
+    src = _shader_arg(tmp_path, shader)
+    plain = tmp_path / "plain" / name
+    plain.parent.mkdir()
+    r = run("render", src, "-o", str(plain), *extra)
+    assert r.exit_code == 0, r.output
+    real = tmp_path / "real"
+    real.mkdir()
+    (real / name).write_bytes(b"old")
+    (real / name).chmod(0o640)
+    link = tmp_path / "here" / name
+    link.parent.mkdir()
+    link.symlink_to(Path("..") / "real" / name)  # relative, as `ln -s` makes them
+    r = run("render", src, "-o", str(link), *extra)
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines()[-1] == str(link)  # what the user named
+    assert link.is_symlink() and os.readlink(link) == str(Path("..") / "real" / name)
+    assert (real / name).read_bytes() == plain.read_bytes()  # the same render, byte for byte
+    assert stat.S_IMODE((real / name).stat().st_mode) == 0o640  # its mode kept, not widened
+    assert listing(real) == [name] and listing(link.parent) == [name]  # no temporary, no lock
+
+
+def test_a_symlink_to_a_file_not_there_yet_writes_that_file(shader, tmp_path):
+    (tmp_path / "real").mkdir()
+    link = tmp_path / "o.png"
+    link.symlink_to(tmp_path / "real" / "new.png")
+    r = run("render", shader, "-o", str(link), "--size", "2x2")
+    assert r.exit_code == 0, r.output
+    assert link.is_symlink() and read_image(tmp_path / "real" / "new.png").shape == (2, 2, 4)
+
+
+def test_a_dangling_symlink_whose_folder_is_missing_is_one_line(shader, tmp_path):
+    link = tmp_path / "o.png"
+    link.symlink_to(tmp_path / "gone" / "o.png")
+    r = run("render", shader, "-o", str(link), "--size", "2x2")
+    assert (r.exit_code, r.output) == (1, (
+        f"{link}: error: cannot write: it is a symlink to {tmp_path / 'gone' / 'o.png'}, and "
+        f"folder {tmp_path / 'gone'} does not exist\n"))
+    assert listing(tmp_path) == ["o.png", "s.glsl"] and link.is_symlink()
+
+
+def test_a_loop_of_symlinks_is_one_line(shader, tmp_path):
+    (tmp_path / "a.png").symlink_to("b.png")
+    (tmp_path / "b.png").symlink_to("a.png")
+    r = run("render", shader, "-o", str(tmp_path / "a.png"), "--size", "2x2")
+    assert (r.exit_code, r.output) == (1, f"{tmp_path / 'a.png'}: error: cannot write: a loop "
+                                          "of symlinks\n")
+
+
+def test_a_symlink_to_a_folder_is_still_refused(shader, tmp_path):
+    (tmp_path / "d").mkdir()
+    (tmp_path / "o.png").symlink_to(tmp_path / "d")
+    r = run("render", shader, "-o", str(tmp_path / "o.png"), "--size", "2x2")
+    assert (r.exit_code, r.output) == (1, f"{tmp_path / 'o.png'}: error: cannot write: is a "
+                                          "directory\n")
+    assert listing(tmp_path / "d") == []
+
+
+def test_a_symlink_to_an_input_is_refused_like_the_input(tmp_path):
+    s = tmp_path / "s.glsl"
+    s.write_text(FLAT)
+    (tmp_path / "o.png").symlink_to(s)
+    r = run("render", str(s), "-o", str(tmp_path / "o.png"), "--size", "2x2")
+    assert (r.exit_code, r.output.splitlines()[-1]) == (
+        2, f"Error: -o {tmp_path / 'o.png'} would overwrite {s}, which this render reads; "
+           "choose another output")
+    # a frame of a sequence that is a link to the shader, and a --save-state file
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "f1.png").symlink_to(s)
+    r = run("render", str(s), "-o", str(tmp_path / "out" / "f%d.png"), "--frames", "3")
+    assert r.exit_code == 2 and f"would overwrite {s}, which this render reads" in r.output
+    assert listing(tmp_path / "out") == ["f1.png"]
+    gol = Path(SOUND).parent / "game-of-life"
+    r = run("render", str(gol), "-o", str(tmp_path / "g.png"), "--size", "8x8",
+            "--save-state", str(gol / "image.glsl"))
+    assert r.exit_code == 2 and "--save-state" in r.output and "which this render reads" in r.output
+    assert s.read_text() == FLAT
+    (tmp_path / "st").symlink_to(tmp_path / "g.png")
+    r = run("render", str(gol), "-o", str(tmp_path / "g.png"), "--size", "8x8",
+            "--save-state", str(tmp_path / "st"))
+    assert (r.exit_code, r.output.splitlines()[-1]) == (
+        2, f"Error: -o {tmp_path / 'g.png'} and --save-state {tmp_path / 'st'} are the same "
+           "file; choose another for one of them")
+
+
+def test_save_state_is_written_through_a_symlink(tmp_path):
+    gol = str(Path(SOUND).parent / "game-of-life")
+    r = run("render", gol, "-o", str(tmp_path / "a.png"), "--size", "8x8", "--frame", "2",
+            "--save-state", str(tmp_path / "plain.state"))
+    assert r.exit_code == 0, r.output
+    (tmp_path / "keep").mkdir()
+    (tmp_path / "link.state").symlink_to(tmp_path / "keep" / "s.state")
+    r = run("render", gol, "-o", str(tmp_path / "b.png"), "--size", "8x8", "--frame", "2",
+            "--save-state", str(tmp_path / "link.state"))
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "link.state").is_symlink()
+    assert (tmp_path / "keep" / "s.state").read_bytes() == (tmp_path / "plain.state").read_bytes()
+
+
+def test_a_sequence_through_a_linked_folder_and_linked_frames(tmp_path):
+    """A pattern's folder that is a symlink is followed (the frames land in the folder it
+    leads to); a frame's own name that is a symlink is written through, as a still is."""
+    m = tmp_path / "m.glsl"
+    m.write_text(MOVING)
+    r = run("render", str(m), "-o", str(tmp_path / "plain" / "f%d.png"), "--size", "4x2",
+            "--frames", "3")
+    assert r.exit_code == 0, r.output
+    (tmp_path / "store").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "frames").symlink_to("store")
+    (tmp_path / "store" / "f1.png").symlink_to(tmp_path / "elsewhere" / "one.png")
+    r = run("render", str(m), "-o", str(tmp_path / "frames" / "f%d.png"), "--size", "4x2",
+            "--frames", "3")
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "frames").is_symlink() and (tmp_path / "store" / "f1.png").is_symlink()
+    assert listing(tmp_path / "store") == ["f0.png", "f1.png", "f2.png"]
+    assert listing(tmp_path / "elsewhere") == ["one.png"]
+    plain = tmp_path / "plain"
+    assert (tmp_path / "store" / "f0.png").read_bytes() == (plain / "f0.png").read_bytes()
+    assert (tmp_path / "elsewhere" / "one.png").read_bytes() == (plain / "f1.png").read_bytes()
+
+
+def test_the_lock_is_beside_the_file_a_link_leads_to(shader, tmp_path):
+    (tmp_path / "real").mkdir()
+    (tmp_path / "real" / "o.png").write_bytes(b"")
+    (tmp_path / "o.png").symlink_to(tmp_path / "real" / "o.png")
+    (tmp_path / "dir").symlink_to("real")
+    with files.output_lock(tmp_path / "o.png"):
+        assert listing(tmp_path / "real") == [".o.png.lock", "o.png"]
+        for other in (tmp_path / "real" / "o.png", tmp_path / "dir" / "o.png"):
+            r = run("render", shader, "-o", str(other), "--size", "2x2")
+            assert r.exit_code == 1 and "another render (process" in r.output, r.output
+    with files.output_lock(tmp_path / "dir" / "f%04d.png"):  # a pattern: its folder resolved
+        assert ".f%04d.png.lock" in listing(tmp_path / "real")
+        r = run("render", shader, "-o", str(tmp_path / "real" / "f%04d.png"), "--frames", "2")
+        assert r.exit_code == 1 and "another render (process" in r.output
+    assert listing(tmp_path / "real") == ["o.png"]

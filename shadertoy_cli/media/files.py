@@ -6,9 +6,13 @@
   only on :meth:`~AtomicFile.commit` (:func:`shadertoy_cli.media.output.atomic_path` is the
   context-manager form). A destination that exists and is not a regular file (a character
   device, a FIFO, a socket) is refused: renaming onto it would replace ``/dev/null`` with a file.
+- A destination that is a symlink is written through, as ``cp`` and ffmpeg do
+  (:func:`resolve_output`): the temporary file goes beside the file the link leads to and is
+  renamed onto that, so the link stays a link. A file replaced keeps its permission bits.
 - :func:`output_lock` holds an advisory lock (``flock``) on ``.<name>.lock`` beside an output
-  while it is written, so two renders to the same output (a frame-sequence pattern above all)
-  cannot interleave: the second is refused with the first one's process id.
+  (beside the file it resolves to) while it is written, so two renders to the same output (a
+  frame-sequence pattern above all, or one file reached by two names) cannot interleave: the
+  second is refused with the first one's process id.
 """
 
 from __future__ import annotations
@@ -64,6 +68,25 @@ def temp_prefix(name: str, suffix: str = "", limit: int = NAME_MAX) -> str:
     return "." + os.fsdecode(raw) + "."
 
 
+def resolve_output(dest: str | os.PathLike[str]) -> Path:
+    """Where writing ``dest`` lands: ``dest`` itself, or, when it is a symlink, the file the
+    chain of links leads to (for a dangling link, the path it names). A link whose target's
+    folder does not exist, or a loop of links, is refused in one line naming ``dest``."""
+    p = Path(dest)
+    try:
+        if not stat.S_ISLNK(os.lstat(p).st_mode):
+            return p
+    except OSError:  # not there, or a name too long: the other checks say so
+        return p
+    target = Path(os.path.realpath(p))
+    if os.path.islink(target):  # realpath stops where the links go round in a loop
+        raise OutputError("cannot write: a loop of symlinks", path=dest)
+    if not os.path.isdir(target.parent):
+        raise OutputError(f"cannot write: it is a symlink to {target}, and folder "
+                          f"{target.parent} does not exist", path=dest)
+    return target
+
+
 def check_replaceable(dest: str | os.PathLike[str]) -> None:
     """Refuse a destination that exists and is not a regular file (or a symlink to one)."""
     try:
@@ -87,34 +110,54 @@ def _umask_mode(mode: int) -> int:
     return mode & ~umask
 
 
+def _new_mode(target: Path) -> int:
+    """The mode a file written at ``target`` gets: that of the regular file it replaces (its
+    permission bits, never widened to the umask's), else the umask's 0666."""
+    try:
+        st = os.stat(target)
+    except OSError:
+        return _umask_mode(0o666)
+    return stat.S_IMODE(st.st_mode) & 0o777 if stat.S_ISREG(st.st_mode) else _umask_mode(0o666)
+
+
 class AtomicFile:
     """A temporary file beside ``dest`` (``path``) that :meth:`commit` renames onto ``dest``
-    and :meth:`discard` removes; ``dest`` is untouched until the commit."""
+    and :meth:`discard` removes; ``dest`` is untouched until the commit.
+
+    When ``dest`` is a symlink, :attr:`target` is the file it leads to
+    (:func:`resolve_output`): the temporary file is made beside that and renamed onto it, and
+    the link stays. ``dest`` is what messages name."""
 
     def __init__(self, dest: str | os.PathLike[str]):
         self.dest = Path(dest)
-        parent = parent_of(dest)
+        self.target = resolve_output(dest)
+        parent = parent_of(self.target)
         if not parent.is_dir():
             raise OutputError(f"cannot write: directory {parent} does not exist", path=dest)
         check_name(dest)
+        check_name(self.target)
         check_replaceable(dest)
         suffix = f".tmp{self.dest.suffix}"  # the extension last: writers choose the format by it
         try:
-            fd, tmp = tempfile.mkstemp(prefix=temp_prefix(self.dest.name, suffix,
+            fd, tmp = tempfile.mkstemp(prefix=temp_prefix(self.target.name, suffix,
                                                           name_max(parent)),
                                        suffix=suffix, dir=parent)
         except OSError as e:
             raise OutputError(f"cannot write: {e.strerror or e}", path=dest) from None
         os.close(fd)
         self.path = tmp
-        os.chmod(tmp, _umask_mode(0o666))  # mkstemp makes 0600; a written file gets the usual mode
+        # mkstemp makes 0600: a new file gets the umask's mode, a replaced one keeps its own
+        os.chmod(tmp, _new_mode(self.target))
         self.done = False
 
     def commit(self) -> None:
-        """Rename the temporary file onto the destination."""
+        """Rename the temporary file onto the destination (the file a link leads to)."""
         try:
             check_replaceable(self.dest)
-            os.replace(self.path, self.dest)
+            if resolve_output(self.dest) != self.target:
+                raise OutputError("cannot write: the symlink was changed while the output was "
+                                  "written", path=self.dest)
+            os.replace(self.path, self.target)
         except OSError as e:
             self.discard()
             raise OutputError(f"cannot write: {e.strerror or e}", path=self.dest) from None
@@ -131,12 +174,25 @@ class AtomicFile:
 
 
 def _lock_path(dest: str | os.PathLike[str]) -> Path:
-    parent = parent_of(dest)
+    """``.<name>.lock`` beside the file ``dest`` resolves to, in its real folder: one output
+    reached through a symlink, or through a linked folder, has one lock."""
+    if not _fields_in(Path(dest).name):  # a pattern's name is not a file to resolve
+        dest = resolve_output(dest)
+    parent = Path(os.path.realpath(parent_of(dest)))
     name = Path(dest).name
     lock = f".{name}.lock"
     if len(os.fsencode(lock)) > name_max(parent):
         lock = f".{hashlib.sha1(os.fsencode(name)).hexdigest()}.lock"
     return parent / lock
+
+
+def _fields_in(name: str) -> bool:
+    from shadertoy_cli.media.output import is_pattern
+
+    try:
+        return is_pattern(name)
+    except Exception:  # a name with other % conversions: a plain file name here
+        return False
 
 
 @contextlib.contextmanager

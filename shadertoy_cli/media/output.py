@@ -2,7 +2,8 @@
 
 Nothing GL here: frames arrive as numpy arrays with row 0 at the top. Every file is written to a
 temporary file beside its destination and renamed into place, so a failure never leaves a
-half-written file and never replaces an existing one.
+half-written file and never replaces an existing one. A destination that is a symlink is
+written through: the file it leads to is replaced, the link stays (:mod:`.files`).
 """
 
 from __future__ import annotations
@@ -192,19 +193,22 @@ class _Discarded(Exception):
 def _check_writable(dest: str | os.PathLike[str]) -> None:
     """Fail before rendering when ``dest`` clearly cannot be written: its folder, or the
     nearest existing one above the missing folders that writing will make, must be a
-    writable directory."""
-    dest = Path(dest)
+    writable directory. A symlink is checked where it leads (:func:`files.resolve_output`)."""
+    given = dest
+    dest = files.resolve_output(dest)
+    if dest != Path(given):
+        files.check_name(given)
     parent = dest.parent if str(dest.parent) else Path(".")
     existing, missing = _missing_folders(parent)
     if not existing.is_dir():
         what = f"cannot make folder {missing[0]}: " if missing else ""
-        raise OutputError(f"cannot write: {what}{existing} is not a directory", path=str(dest))
+        raise OutputError(f"cannot write: {what}{existing} is not a directory", path=str(given))
     if not os.access(existing, os.W_OK):
         what = f"cannot make folder {missing[0]}: " if missing else ""
         raise OutputError(f"cannot write: {what}directory {existing} is not writable",
-                          path=str(dest))
+                          path=str(given))
     files.check_name(dest)
-    files.check_replaceable(dest)
+    files.check_replaceable(given)
 
 
 def check_writable(dest: str | os.PathLike[str]) -> None:

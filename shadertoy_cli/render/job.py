@@ -314,12 +314,13 @@ def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
 
 def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
     """Refuse an output that would overwrite one of the render's own inputs (``-o s.png``
-    where s.png is the shader, a texture it reads, or the --stand-in image)."""
+    where s.png is the shader, a texture it reads, or the --stand-in image), also where the
+    output reaches it through a symlink (outputs are written through links); and a
+    --save-state file that is one of them, or the output itself."""
     spec = r.spec
-    if spec.kind == "stdout":
-        return
     inputs = input_files(r.shader) + ([job.stand_in] if job.stand_in else [])
     real = {os.path.realpath(p): p for p in inputs if os.path.exists(p)}
+    outputs: list[tuple[str, str]] = []  # (the name given, the file writing it replaces)
     if spec.kind == "sequence":
         head, name = os.path.split(spec.target)
         folder = os.path.realpath(head or ".")
@@ -328,11 +329,35 @@ def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
                      re.escape(x.replace("\0", "%")) for x in parts)
         clash = next((p for rp, p in real.items() if os.path.dirname(rp) == folder
                       and re.fullmatch(rx, os.path.basename(rp))), None)
-    else:
-        clash = real.get(os.path.realpath(spec.target))
-    if clash is not None:
-        raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render reads; "
-                         "choose another output")
+        if clash is None:  # a frame's name that is a symlink to an input
+            for entry in _scandir(folder):
+                if entry.is_symlink() and re.fullmatch(rx, entry.name):
+                    clash = real.get(os.path.realpath(entry.path))
+                    if clash is not None:
+                        break
+        if clash is not None:
+            raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    elif spec.kind != "stdout":
+        outputs.append(("-o", spec.target))
+    if job.save_state:
+        outputs.append(("--save-state", job.save_state))
+    for option, target in outputs:
+        clash = real.get(os.path.realpath(target))
+        if clash is not None:
+            raise UsageError(f"{option} {target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    if len(outputs) == 2 and os.path.realpath(outputs[0][1]) == os.path.realpath(outputs[1][1]):
+        raise UsageError(f"-o {spec.target} and --save-state {job.save_state} are the same "
+                         "file; choose another for one of them")
+
+
+def _scandir(folder: str) -> list[os.DirEntry[str]]:
+    try:
+        with os.scandir(folder) as it:
+            return list(it)
+    except OSError:
+        return []
 
 
 def _stdout_write(stdout: BinaryIO, data: bytes | memoryview) -> None:
