@@ -131,8 +131,7 @@ def test_float_frames_keep_their_values(cluster, shader_file, tmp_path):
     one, farm, _ = single_and_farm(p, tmp_path, "f%02d.exr", cluster.scheduler_address,
                                    "--size", "16x8", "--frames", "0:5", chunk=2)
     assert list(farm) == list(one) == [f"f{n:02d}.exr" for n in range(5)]
-    # (not byte for byte: OpenEXR stamps each file with the wall clock, capDate, even on one
-    # machine; the pixels are the same)
+    assert farm == one  # byte for byte: no EXR header carries the wall clock (capDate)
     for name in one:
         a = read_image(tmp_path / "one" / name)
         assert a.dtype == np.float32

@@ -230,7 +230,11 @@ def check_target(spec: OutputSpec, last_index: int = MAX_SEQUENCE_FRAMES - 1) ->
 
 def still_spec(width: int, height: int, channels: int, is_float: bool,
                fmt_name: str | None = None, fast: bool = False) -> Any:
-    """The OpenImageIO spec a still is written with (EXR zip-compressed, JPEG at quality 95)."""
+    """The OpenImageIO spec a still is written with (EXR zip-compressed, JPEG at quality 95).
+
+    No wall clock: OpenImageIO stamps an EXR with the time of writing (its ``capDate``
+    header attribute) unless ``DateTime`` is set, and an empty one is left out, so the same
+    frame always gives the same bytes (PNG and JPEG carry no time)."""
     import OpenImageIO as oiio
 
     spec = oiio.ImageSpec(width, height, channels, oiio.FLOAT if is_float else oiio.UINT8)
@@ -241,6 +245,7 @@ def still_spec(width: int, height: int, channels: int, is_float: bool,
     if fast:
         spec.attribute("png:compressionLevel", 1)
     spec.attribute("Software", "shadertoy-cli")
+    spec.attribute("DateTime", "")
     return spec
 
 

@@ -9,6 +9,10 @@ never replaces an existing file.
 Timing is exact: the frame rate is a fraction (29.97 is 2997/100, ``30000/1001`` is NTSC), frame
 ``i`` has the timestamp ``i / rate`` in a time base of ``1 / rate`` where the container allows it
 (MP4, MOV) and the nearest millisecond where it counts in milliseconds (WebM, MKV).
+
+The same render gives the same bytes: the muxers run bit-exact (no date, no random segment id,
+no version string of the muxer; :data:`BITEXACT`), and the encoders are deterministic for a
+given build of FFmpeg (their own version strings stay in the stream, as x264's settings do).
 """
 
 from __future__ import annotations
@@ -69,6 +73,11 @@ class Container:
     ms_timestamps: bool = False
     options: dict[str, str] = field(default_factory=dict)
 
+
+#: Muxer settings for every container: ``+bitexact`` leaves out what varies from run to run
+#: (Matroska/WebM's DateUTC, the wall clock, and its random SegmentUID; the muxer's version in
+#: the ``encoder`` tag), so the same render gives the same bytes.
+BITEXACT = {"fflags": "+bitexact"}
 
 CONTAINERS: dict[str, Container] = {
     ".mp4": Container("mp4", "h264", "aac", frozenset({"h264", "hevc", "av1", "vp9"}),
@@ -214,7 +223,7 @@ class VideoWriter(FrameWriter):
         self._audio_done = 0  # samples of the soundtrack encoded so far
         self._file = AtomicFile(self.path)
         self._tmp = self._file.tmp
-        options = dict(plan.container.options)
+        options = {**BITEXACT, **plan.container.options}
         if plan.container.format in ("mp4", "mov"):
             options["movie_timescale"] = str(_movie_timescale(plan, soundtrack))
         self._container: Any = None
