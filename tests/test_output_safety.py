@@ -486,3 +486,77 @@ def test_the_lock_is_beside_the_file_a_link_leads_to(shader, tmp_path):
         r = run("render", shader, "-o", str(tmp_path / "real" / "f%04d.png"), "--frames", "2")
         assert r.exit_code == 1 and "another render (process" in r.output
     assert listing(tmp_path / "real") == ["o.png"]
+
+
+# --- the memory an output needs is capped ---------------------------------------------------
+
+GRADIENT = "void mainImage(out vec4 c, in vec2 f) { c = vec4(f / iResolution.xy, 0.5, 1.0); }\n"
+
+
+@pytest.fixture
+def gradient(tmp_path):
+    p = tmp_path / "g.glsl"
+    p.write_text(GRADIENT)
+    return str(p)
+
+
+def test_a_still_over_the_memory_cap_is_refused_and_pointed_at_tile(gradient, tmp_path,
+                                                                    monkeypatch):
+    # 512x512 RGBA8: 1 MiB a copy, 6 copies (4 in the GL worker, 2 writing); 256x256 tiles:
+    # 1.5 MiB for a tile and 1 MiB for the band of rows it is written from
+    monkeypatch.setenv("SHADERTOY_MAX_OUTPUT_BYTES", "3M")
+    out = tmp_path / "o.png"
+    r = run("render", gradient, "-o", str(out), "--size", "512x512")
+    assert (r.exit_code, r.output.splitlines()[-1]) == (2, (
+        "Error: this 512x512 .png still needs about 6 MiB of memory to draw and write, over "
+        "the 3 MiB cap ($SHADERTOY_MAX_OUTPUT_BYTES): --tile 256x256 draws it in pieces and "
+        "streams its rows in about 2.5 MiB; or raise the cap"))
+    assert listing(tmp_path) == ["g.glsl"]  # nothing written, no lock
+    r = run("render", gradient, "-o", str(out), "--size", "512x512", "--tile", "256x256")
+    assert r.exit_code == 0, r.output
+    monkeypatch.delenv("SHADERTOY_MAX_OUTPUT_BYTES")
+    r = run("render", gradient, "-o", str(tmp_path / "whole.png"), "--size", "512x512")
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes() == (tmp_path / "whole.png").read_bytes()  # the advice holds
+
+
+def test_ssaa_and_float_multiply_what_an_output_needs(gradient, tmp_path, monkeypatch):
+    monkeypatch.setenv("SHADERTOY_MAX_OUTPUT_BYTES", "100K")
+    r = run("render", gradient, "-o", str(tmp_path / "o.png"), "--size", "64x36")
+    assert r.exit_code == 0, r.output  # 54 KiB
+    r = run("render", gradient, "-o", str(tmp_path / "o.exr"), "--size", "64x36")
+    assert r.exit_code == 2 and "this 64x36 .exr still needs about 216 KiB" in r.output
+    r = run("render", gradient, "-o", str(tmp_path / "s.png"), "--size", "64x36", "--ssaa", "2")
+    # 4 x 2304 pixels x 4 bytes x 6 copies, and 64 bytes a pixel filtered down
+    assert r.exit_code == 2 and "this 64x36 .png still at --ssaa 2 needs about 360 KiB" in r.output
+    assert listing(tmp_path) == ["g.glsl", "o.png"]
+
+
+@pytest.mark.parametrize("name, what", [("o.gif", "GIF"), ("o.mp4", "video"),
+                                        ("f%02d.png", ".png sequence")])
+def test_an_animation_over_the_cap_is_refused(gradient, tmp_path, monkeypatch, name, what):
+    monkeypatch.setenv("SHADERTOY_MAX_OUTPUT_BYTES", "64K")
+    r = run("render", gradient, "-o", str(tmp_path / name), "--size", "64x36", "--frames", "2")
+    assert r.exit_code == 2
+    line = r.output.splitlines()[-1]
+    assert line.startswith(f"Error: this 64x36 {what} needs about ") and line.endswith(
+        "over the 64 KiB cap ($SHADERTOY_MAX_OUTPUT_BYTES): make it smaller (--size) or "
+        "raise the cap")
+    assert listing(tmp_path) == ["g.glsl"]
+
+
+@pytest.mark.parametrize("value", ["lots", "0", "-5M"])
+def test_a_bad_output_cap_is_a_usage_error(gradient, tmp_path, monkeypatch, value):
+    monkeypatch.setenv("SHADERTOY_MAX_OUTPUT_BYTES", value)
+    r = run("render", gradient, "-o", str(tmp_path / "o.png"), "--size", "8x8")
+    assert r.exit_code == 2 and "$SHADERTOY_MAX_OUTPUT_BYTES" in r.output
+    assert listing(tmp_path) == ["g.glsl"]
+
+
+def test_the_default_cap_refuses_a_16k_exr_and_names_a_tile_that_fits(gradient, tmp_path):
+    r = run("render", gradient, "-o", str(tmp_path / "o.exr"), "--size", "16384x16384")
+    assert (r.exit_code, r.output.splitlines()[-1]) == (2, (
+        "Error: this 16384x16384 .exr still needs about 24 GiB of memory to draw and write, "
+        "over the 8 GiB cap ($SHADERTOY_MAX_OUTPUT_BYTES): --tile 4096x4096 draws it in "
+        "pieces and streams its rows in about 3.5 GiB; or raise the cap"))
+    assert listing(tmp_path) == ["g.glsl"]

@@ -249,20 +249,37 @@ def still_spec(width: int, height: int, channels: int, is_float: bool,
     return spec
 
 
-def _oiio_write(path: str, arr: np.ndarray, fmt_name: str | None = None,
-                fast: bool = False) -> None:
+#: Bytes of rows converted and handed to OpenImageIO at once. OpenImageIO holds several times
+#: what one call is given (a whole RGBA8 PNG given at once measured 10 copies of the frame, as
+#: float, in the writing process), so a still is written a few MiB of rows at a time.
+CHUNK_BYTES = 4 << 20
+
+
+def _jpeg(ext: str) -> bool:
+    return ext in (".jpg", ".jpeg")
+
+
+def _oiio_write(path: str, arr: np.ndarray, ext: str, fast: bool = False) -> None:
+    """Encode ``arr`` into the file ``path`` as a still of extension ``ext`` stores it
+    (:func:`still_data`), converted and written :data:`CHUNK_BYTES` of rows at a time: memory
+    holds the frame and one chunk, whatever the format."""
     import OpenImageIO as oiio
 
-    h, w, c = arr.shape
-    spec = still_spec(w, h, c, arr.dtype == np.float32, fmt_name, fast)
+    h, w = arr.shape[:2]
+    first = still_data(arr[:1], ext)
+    spec = still_spec(w, h, first.shape[2], first.dtype == np.float32,
+                      "jpeg" if _jpeg(ext) else None, fast)
     out = oiio.ImageOutput.create(path)
     if out is None:
         raise OutputError(f"cannot write: {oiio.geterror()}", path=path)
     try:
         if not out.open(path, spec):
             raise OutputError(f"cannot write: {out.geterror()}", path=path)
-        if not out.write_image(np.ascontiguousarray(arr)):
-            raise OutputError(f"cannot write: {out.geterror()}", path=path)
+        step = max(1, CHUNK_BYTES // max(1, first[0].nbytes))
+        for y in range(0, h, step):
+            data = np.ascontiguousarray(still_data(arr[y:y + step], ext))
+            if not out.write_scanlines(y, y + len(data), 0, data):
+                raise OutputError(f"cannot write: {out.geterror()}", path=path)
     finally:
         out.close()
 
@@ -278,7 +295,7 @@ def still_data(arr: np.ndarray, ext: str) -> np.ndarray:
         data = to_rgba8(arr)
     else:
         data = arr
-    return data[..., :3] if ext in (".jpg", ".jpeg") else data
+    return data[..., :3] if _jpeg(ext) else data
 
 
 def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = False) -> None:
@@ -287,17 +304,15 @@ def write_still(path: str | os.PathLike[str], arr: np.ndarray, *, fast: bool = F
     ``fast`` trades a few percent of PNG size for speed (zlib level 1), for frame sequences."""
     path = str(path)
     ext = Path(path).suffix.lower()
-    data = still_data(arr, ext)
     with atomic_path(path) as tmp:
-        _oiio_write(tmp, data, "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
+        _oiio_write(tmp, arr, ext, fast)
 
 
 def _encode_still(path: str, arr: np.ndarray, *, fast: bool = False,
                   ext: str | None = None) -> None:
     """Encode one frame into the file ``path`` (in the format of ``ext``, else of its own
     extension), not atomically: for a temporary file the caller renames."""
-    ext = ext or Path(path).suffix.lower()
-    _oiio_write(path, still_data(arr, ext), "jpeg" if ext in (".jpg", ".jpeg") else None, fast)
+    _oiio_write(path, arr, ext or Path(path).suffix.lower(), fast)
 
 
 def to_rgba8(arr: np.ndarray) -> np.ndarray:
@@ -310,7 +325,7 @@ def png_bytes(arr: np.ndarray) -> bytes:
     fd, tmp = tempfile.mkstemp(suffix=".png")
     os.close(fd)
     try:
-        _oiio_write(tmp, arr if arr.dtype == np.uint8 else to_rgba8(arr))
+        _oiio_write(tmp, arr, ".png")
         return Path(tmp).read_bytes()
     finally:
         os.unlink(tmp)

@@ -15,11 +15,7 @@ from typing import Any
 import numpy as np
 
 from shadertoy_cli.errors import OutputError
-from shadertoy_cli.media.output import AtomicFile, still_data, still_spec
-
-
-#: Bytes of rows handed to OpenImageIO at once (measured: one call holds ~6 times its rows)
-CHUNK_BYTES = 4 << 20
+from shadertoy_cli.media.output import CHUNK_BYTES, AtomicFile, still_data, still_spec
 
 
 class BandWriter:

@@ -25,6 +25,8 @@ from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES,
 from shadertoy_cli.render import motion_blur, supersample, tiles
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
                                       iter_frames, render_sound_blocks)
+from shadertoy_cli.render.limits import (MAX_OUTPUT_ENV, approx_bytes, max_output_bytes,
+                                         output_memory)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
 from shadertoy_cli.render.plan import check_history, needs_history, plan_frames
@@ -352,6 +354,51 @@ def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
                          "file; choose another for one of them")
 
 
+#: square tiles tried, largest first, when a still is over the memory cap
+_TILES_TRIED = (4096, 2048, 1024, 512, 256)
+
+
+def _check_output_memory(job: RenderJob, r: ResolvedJob) -> None:
+    """Refuse, before anything is drawn, an output that would need more memory than
+    :func:`~shadertoy_cli.render.limits.max_output_bytes` (UsageError, exit 2); for a still,
+    name the largest --tile that fits."""
+    spec = r.spec
+    if spec.kind == "wav":  # sound blocks: bounded by the WAV's own duration limit
+        return
+    cap = max_output_bytes()
+    (w, h), n = r.size, job.ssaa
+    m = supersample.margin(n, job.ssaa_filter)
+
+    def need(tile: tuple[int, int] | None) -> int:
+        drawn = None if tile is None else (min(tile[0] * n + 2 * m, w * n),
+                                           min(tile[1] * n + 2 * m, h * n))
+        return output_memory(spec.kind, spec.wants_float, r.size, ssaa=n,
+                             motion_blur=job.motion_blur, drawn=drawn)
+
+    needed = need(job.tile)
+    if needed <= cap:
+        return
+    what = {"still": "still", "stdout": "stream", "sequence": "sequence", "gif": "GIF",
+            "video": "video"}.get(spec.kind, "output")
+    ext = f"{spec.ext} " if spec.ext and spec.kind in ("still", "sequence") else ""
+    quality = "".join(f" at {o} {v}" for o, v in (("--ssaa", n), ("--motion-blur",
+                      job.motion_blur)) if v > 1)
+    tiled = f" in {job.tile[0]}x{job.tile[1]} tiles" if job.tile else ""
+    message = (f"this {w}x{h} {ext}{what}{quality}{tiled} needs about {approx_bytes(needed)} of "
+               f"memory to draw and write, over the {approx_bytes(cap)} cap "
+               f"(${MAX_OUTPUT_ENV})")
+    if spec.kind == "still":
+        fits = [t for t in _TILES_TRIED if t < max(w, h) and t * n + 2 * m <= MAX_SIZE
+                and (job.tile is None or t * t < job.tile[0] * job.tile[1])
+                and need((t, t)) <= cap]
+        if fits:
+            t = fits[0]
+            raise UsageError(f"{message}: --tile {t}x{t} draws it in pieces and streams its "
+                             f"rows in about {approx_bytes(need((t, t)))}; or raise the cap")
+        raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+    raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+
+
 def _scandir(folder: str) -> list[os.DirEntry[str]]:
     try:
         with os.scandir(folder) as it:
@@ -418,6 +465,7 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     if job.save_state:
         output.check_writable(job.save_state)
     _check_not_an_input(job, r)
+    _check_output_memory(job, r)
     for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
         if given is not None:
             reading.stat_regular(given, what)
