@@ -26,6 +26,8 @@ from shadertoy_cli.render import motion_blur, supersample, tiles
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_READ_TIMEOUT,
                                       DEFAULT_TIMEOUT, MAX_SIZE, iter_frames,
                                       render_sound_blocks)
+from shadertoy_cli.render.limits import (MAX_OUTPUT_ENV, approx_bytes, max_output_bytes,
+                                         output_memory)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
 from shadertoy_cli.render.plan import FrameRun, check_history, needs_history, plan_run
@@ -322,12 +324,13 @@ def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
 
 def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
     """Refuse an output that would overwrite one of the render's own inputs (``-o s.png``
-    where s.png is the shader, a texture it reads, or the --stand-in image)."""
+    where s.png is the shader, a texture it reads, or the --stand-in image), also where the
+    output reaches it through a symlink (outputs are written through links); and a
+    --save-state file that is one of them, or the output itself."""
     spec = r.spec
-    if spec.kind == "stdout":
-        return
     inputs = input_files(r.shader) + ([job.stand_in] if job.stand_in else [])
     real = {os.path.realpath(p): p for p in inputs if os.path.exists(p)}
+    outputs: list[tuple[str, str]] = []  # (the name given, the file writing it replaces)
     if spec.kind == "sequence":
         head, name = os.path.split(spec.target)
         folder = os.path.realpath(head or ".")
@@ -336,11 +339,80 @@ def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
                      re.escape(x.replace("\0", "%")) for x in parts)
         clash = next((p for rp, p in real.items() if os.path.dirname(rp) == folder
                       and re.fullmatch(rx, os.path.basename(rp))), None)
-    else:
-        clash = real.get(os.path.realpath(spec.target))
-    if clash is not None:
-        raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render reads; "
-                         "choose another output")
+        if clash is None:  # a frame's name that is a symlink to an input
+            for entry in _scandir(folder):
+                if entry.is_symlink() and re.fullmatch(rx, entry.name):
+                    clash = real.get(os.path.realpath(entry.path))
+                    if clash is not None:
+                        break
+        if clash is not None:
+            raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    elif spec.kind != "stdout":
+        outputs.append(("-o", spec.target))
+    if job.save_state:
+        outputs.append(("--save-state", job.save_state))
+    for option, target in outputs:
+        clash = real.get(os.path.realpath(target))
+        if clash is not None:
+            raise UsageError(f"{option} {target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    if len(outputs) == 2 and os.path.realpath(outputs[0][1]) == os.path.realpath(outputs[1][1]):
+        raise UsageError(f"-o {spec.target} and --save-state {job.save_state} are the same "
+                         "file; choose another for one of them")
+
+
+#: square tiles tried, largest first, when a still is over the memory cap
+_TILES_TRIED = (4096, 2048, 1024, 512, 256)
+
+
+def _check_output_memory(job: RenderJob, r: ResolvedJob) -> None:
+    """Refuse, before anything is drawn, an output that would need more memory than
+    :func:`~shadertoy_cli.render.limits.max_output_bytes` (UsageError, exit 2); for a still,
+    name the largest --tile that fits."""
+    spec = r.spec
+    if spec.kind == "wav":  # sound blocks: bounded by the WAV's own duration limit
+        return
+    cap = max_output_bytes()
+    (w, h), n = r.size, job.ssaa
+    m = supersample.margin(n, job.ssaa_filter)
+
+    def need(tile: tuple[int, int] | None) -> int:
+        drawn = None if tile is None else (min(tile[0] * n + 2 * m, w * n),
+                                           min(tile[1] * n + 2 * m, h * n))
+        return output_memory(spec.kind, spec.wants_float, r.size, ssaa=n,
+                             motion_blur=job.motion_blur, drawn=drawn)
+
+    needed = need(job.tile)
+    if needed <= cap:
+        return
+    what = {"still": "still", "stdout": "stream", "sequence": "sequence", "gif": "GIF",
+            "video": "video"}.get(spec.kind, "output")
+    ext = f"{spec.ext} " if spec.ext and spec.kind in ("still", "sequence") else ""
+    quality = "".join(f" at {o} {v}" for o, v in (("--ssaa", n), ("--motion-blur",
+                      job.motion_blur)) if v > 1)
+    tiled = f" in {job.tile[0]}x{job.tile[1]} tiles" if job.tile else ""
+    message = (f"this {w}x{h} {ext}{what}{quality}{tiled} needs about {approx_bytes(needed)} of "
+               f"memory to draw and write, over the {approx_bytes(cap)} cap "
+               f"(${MAX_OUTPUT_ENV})")
+    if spec.kind == "still":
+        fits = [t for t in _TILES_TRIED if t < max(w, h) and t * n + 2 * m <= MAX_SIZE
+                and (job.tile is None or t * t < job.tile[0] * job.tile[1])
+                and need((t, t)) <= cap]
+        if fits:
+            t = fits[0]
+            raise UsageError(f"{message}: --tile {t}x{t} draws it in pieces and streams its "
+                             f"rows in about {approx_bytes(need((t, t)))}; or raise the cap")
+        raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+    raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+
+
+def _scandir(folder: str) -> list[os.DirEntry[str]]:
+    try:
+        with os.scandir(folder) as it:
+            return list(it)
+    except OSError:
+        return []
 
 
 def _stdout_write(stdout: BinaryIO, data: bytes | memoryview) -> None:
@@ -401,6 +473,7 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     if job.save_state:
         output.check_writable(job.save_state)
     _check_not_an_input(job, r)
+    _check_output_memory(job, r)
     for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
         if given is not None:
             reading.stat_regular(given, what)
