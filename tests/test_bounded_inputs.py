@@ -266,22 +266,57 @@ def test_an_unreadable_folder_fails_the_golden_search(tmp_path, monkeypatch):
 
 # --- a long history stays small ---------------------------------------------------------------
 
-def test_a_scripted_history_shares_its_keyboard_textures():
-    """100,000 frames of history (the bound) hold one keyboard texture per distinct state, not
-    one per frame: 768 bytes x 100,000 in memory and again in the pickle to the worker."""
-    import pickle
+def _request(shader_dir: Path, frame: int, tmp: Path):
+    """The job a still at ``frame`` sends the GL worker, as `shadertoy render` plans it."""
+    from shadertoy_cli.render.job import RenderJob, resolve
+    from shadertoy_cli.render.protocol import FramesRequest
 
+    r = resolve(RenderJob(shader=str(shader_dir), output=str(tmp / "x.png"), frame=frame,
+                          size=(8, 8)))
+    return r, FramesRequest(r.shader, r.size, r.run)
+
+
+@pytest.mark.parametrize("name", ["keyboard", "game-of-life"])
+def test_a_long_history_is_sent_as_its_span_not_frame_by_frame(tmp_path, name):
+    """The request for frame 99,999 of a shader with buffers (100,000 frames simulated, the
+    bound) is the size of the one for frame 10, and planning it holds no more memory: the
+    worker makes each frame's inputs as it draws it. (Before: a list of 100,000 FrameInputs,
+    31 MB in memory and 6 MB pickled for the scripted keyboard shader.)"""
+    import pickle
+    import tracemalloc
+
+    d = Path(__file__).resolve().parent.parent / "shaders" / name
+    small = len(pickle.dumps(_request(d, 10, tmp_path)[1]))
+    peaks = []
+    for frame in (10, 99_999):
+        tracemalloc.start()
+        r, req = _request(d, frame, tmp_path)
+        size = len(pickle.dumps(req))
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert len(r.run) == 100_000 and r.run.outputs == 1 and r.outputs[0].frame == 99_999
+    assert abs(size - small) < 16  # a few digits apart
+    assert peaks[1] < peaks[0] + 64 * 1024, peaks
+
+
+def test_a_streamed_scripted_history_is_the_frames_a_list_would_hold():
+    """Each frame the worker derives from the run has the inputs planned frame by frame (the
+    script played forward once, not from its first event for each frame)."""
     from shadertoy_cli.frame import single_frame
-    from shadertoy_cli.render.plan import keyboard_at, plan_frames
+    from shadertoy_cli.render.plan import keyboard_at, plan_run
 
     shader = load_shader(Path(__file__).resolve().parent.parent / "shaders" / "keyboard")
-    frames, emit = plan_frames(shader, [single_frame(frame=99_999)])
-    assert len(frames) == 100_000 and emit[-1] and not any(emit[:-1])
-    states = {keyboard_at(shader.manifest.keys, n).texture() for n in range(0, 100_000, 997)}
-    assert len({id(f.keyboard) for f in frames}) <= 2 * len(
-        {(e.frame, e.keycode) for e in shader.manifest.keys}) + 1
-    assert {f.keyboard for f in frames} >= states
-    assert len(pickle.dumps(frames)) < 100_000 * 768 // 4
+    keys = shader.manifest.keys
+    assert keys, "the example scripts its keys"
+    asked = single_frame(frame=1500, mouse=(1.0, 2.0, 3.0, 4.0))
+    run = plan_run(shader, [asked])
+    drawn = list(run)
+    assert len(drawn) == 1501 and [n for n, (_, e) in enumerate(drawn) if e] == [1500]
+    for n, (f, _) in enumerate(drawn):
+        assert (f.frame, f.time) == (n, n / 60.0)
+        assert f.keyboard == keyboard_at(keys, n).texture(), n
+        assert f.mouse == (1.0, 2.0, 3.0, 4.0)  # --mouse holds for the whole history
+    assert run.last() == drawn[-1][0]
 
 
 def test_the_wait_for_a_long_history_fits_poll(tmp_path):
@@ -311,3 +346,67 @@ def test_a_cubemap_face_symlinked_out_of_its_folder_is_refused(tmp_path):
         cubemap_faces(sky)
     assert str(e.value) == (f"{sky / 'f3.png'}: error: leads (through a symlink) to {secret}, "
                             "outside its cubemap folder; copy the file in")
+
+
+# --- reading media has a deadline of its own -----------------------------------------------
+
+def test_the_worker_reads_the_media_before_compiling_and_says_when_it_is_done(tmp_path):
+    """Each media file is announced before it is read (so the parent can name a slow one),
+    then the end of reading, then the compile; the picture is the texture's."""
+    import time
+
+    from shadertoy_cli.render import worker as workers
+    from shadertoy_cli.render.plan import FrameRun
+    from shadertoy_cli.render.protocol import (Compiled, Done, Frame, FramesRequest, MediaRead,
+                                               Reading)
+    from shadertoy_cli.frame import FrameInputs
+
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "t.png" }\n'
+                         '[buffer_a]\niChannel0 = { texture = "t.png" }\n'
+                         'iChannel1 = { volume = "v.bin" }\n')
+    (d / "buffer_a.glsl").write_text("void mainImage(out vec4 c, in vec2 f) "
+                                     "{ c = texture(iChannel1, vec3(0.5)); }\n")
+    write_still(d / "t.png", np.full((2, 2, 4), (10, 20, 30, 255), np.uint8))
+    write_volume(d / "v.bin", np.zeros((2, 2, 2, 1), np.uint8))
+    shader = load_shader(d)
+    w = workers.shared()
+    w.send(FramesRequest(shader, (2, 2), FrameRun((FrameInputs(),))))
+    replies = []
+    while not replies or not isinstance(replies[-1], Done):
+        replies.append(w.receive(time.monotonic() + 60, late="late", doing="testing"))
+    workers.release(w)
+    kinds = [type(m) for m in replies]
+    assert kinds == [Reading, Reading, MediaRead, Compiled, Frame, Done]
+    assert {m.path for m in replies[:2]} == {str(d / "t.png"), str(d / "v.bin")}  # once each
+    assert tuple(np.frombuffer(replies[4].data, np.uint8)[:4]) == (10, 20, 30, 255)
+
+
+def test_a_read_past_read_timeout_names_the_file_and_leaves_no_worker(tmp_path):
+    """A 2048x2048 PNG takes tens of milliseconds to decode (more on a loaded machine), far past
+    a 1 ms --read-timeout: the render stops with one line naming the file, not "compiling took
+    longer", and the GL worker is killed."""
+    from PIL import Image
+
+    from shadertoy_cli.render import worker as workers
+
+    d = folder(tmp_path, '[image]\niChannel0 = { texture = "big.png" }\n')
+    Image.new("RGBA", (2048, 2048), (200, 100, 50, 255)).save(d / "big.png", compress_level=1)
+    out = tmp_path / "x.png"
+    r = CliRunner().invoke(cli, ["render", str(d), "-o", str(out), "--size", "4x4",
+                                 "--read-timeout", "0.001"])
+    assert r.exit_code == 1, r.output
+    assert r.stderr == (f"{d}: error: reading {d / 'big.png'} took longer than 0.001 s (raise "
+                        "--read-timeout to allow more)\n")
+    assert not out.exists()
+    w = workers._shared
+    assert w is None or not w.proc.is_alive()
+    # with the default deadline the same render reads the file and draws
+    r = CliRunner().invoke(cli, ["render", str(d), "-o", str(out), "--size", "4x4"])
+    assert r.exit_code == 0, r.output
+    assert read_image(out)[0, 0].tolist() == [200, 100, 50, 255]
+
+
+def test_read_timeout_is_checked_as_the_other_deadlines_are(tmp_path):
+    r = run("render", str(tmp_path / "none.glsl"), "-o", str(tmp_path / "x.png"),
+            "--read-timeout", "nan")
+    assert r.exit_code == 2 and "--read-timeout must be a finite number" in r.output

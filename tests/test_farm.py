@@ -138,8 +138,7 @@ def test_float_frames_keep_their_values(cluster, shader_file, tmp_path):
     one, farm, _ = single_and_farm(p, tmp_path, "f%02d.exr", cluster.scheduler_address,
                                    "--size", "16x8", "--frames", "0:5", chunk=2)
     assert list(farm) == list(one) == [f"f{n:02d}.exr" for n in range(5)]
-    # (not byte for byte: OpenEXR stamps each file with the wall clock, capDate, even on one
-    # machine; the pixels are the same)
+    assert farm == one  # byte for byte: no EXR header carries the wall clock (capDate)
     for name in one:
         a = read_image(tmp_path / "one" / name)
         assert a.dtype == np.float32
@@ -378,31 +377,44 @@ def test_golden_check_on_the_cluster_reports_as_one_process(cluster, tmp_path, m
 def test_plans_cut_frames_into_chunks_and_simulations_into_chains():
     from shadertoy_cli.farm.plan import RenderOptions, plan
     from shadertoy_cli.frame import frame_span
+    from shadertoy_cli.render.plan import FrameRun
     from shadertoy_cli.render.state import SimState
     from shadertoy_cli.shader import Shader, load_shader
 
     flat = Shader.from_code("void mainImage(out vec4 c, in vec2 f) { c = vec4(1.0); }\n")
     frames = frame_span(0, 10)
-    p = plan(flat, (8, 8), frames, [True] * 10, RenderOptions(), workers=2, chunk=4)
+    p = plan(flat, (8, 8), FrameRun.listed(frames), RenderOptions(), workers=2, chunk=4)
     assert [[f.frame for f in c.frames] for c in p.chunks] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]
     assert not p.sequential and not any(c.chained or c.keep_state for c in p.chunks)
     life = load_shader(LIFE)
-    emit = [n >= 3 for n in range(10)]  # frames 0-2 drawn for history only
-    p = plan(life, (8, 8), frames, emit, RenderOptions(), workers=2, chunk=4)
+    run = FrameRun.history(frames[3:])  # frames 0-2 drawn for history only
+    assert [e for _, e in run] == [n >= 3 for n in range(10)]
+    p = plan(life, (8, 8), run, RenderOptions(), workers=2, chunk=4)
     assert p.sequential and [c.chained for c in p.chunks] == [False, True, True]
     assert [c.keep_state for c in p.chunks] == [True, True, False]
     assert [c.outputs for c in p.chunks] == [1, 4, 2]
     s6 = SimState(6, (8, 8), 60.0, "", {})
-    p = plan(life, (8, 8), frames, emit, RenderOptions(), workers=2, chunk=4,
+    p = plan(life, (8, 8), run, RenderOptions(), workers=2, chunk=4,
              segments=[(6, s6)], keep_last_state=True)
     assert not p.sequential
     assert [[f.frame for f in c.frames] for c in p.chunks] == [[0, 1, 2, 3], [4, 5], [6, 7, 8, 9]]
     assert [c.chained for c in p.chunks] == [False, True, False] and p.chunks[2].state is s6
     assert p.chunks[-1].keep_state  # for --save-state
     # a segment whose frames are all history is not drawn at all
-    p = plan(life, (8, 8), frames, [n >= 7 for n in range(10)], RenderOptions(), workers=2,
+    p = plan(life, (8, 8), FrameRun.history(frames[7:]), RenderOptions(), workers=2,
              chunk=4, segments=[(6, s6)])
     assert [[f.frame for f in c.frames] for c in p.chunks] == [[6, 7, 8, 9]]
+    # one frame late in a long history: a chain of at most MAX_CHAIN_TASKS links, not a task
+    # per frame drawn, covering every frame once
+    from shadertoy_cli.farm.plan import MAX_CHAIN_TASKS
+
+    run = FrameRun.history(frame_span(99_999, 100_000))
+    p = plan(life, (8, 8), run, RenderOptions(), workers=2)
+    assert len(p.chunks) == MAX_CHAIN_TASKS and p.sequential
+    spans = [c.run.span for c in p.chunks]
+    assert spans[0][0] == 0 and spans[-1][1] == 99_999
+    assert all(a[1] + 1 == b[0] for a, b in zip(spans, spans[1:]))
+    assert [c.outputs for c in p.chunks] == [0] * (MAX_CHAIN_TASKS - 1) + [1]
 
 
 def test_frames_arriving_unaligned_are_aligned_for_the_writers():

@@ -143,8 +143,8 @@ def _farm(job: RenderJob, r: ResolvedJob) -> Iterator[tuple[Any, Shader, RenderO
               else load_path(locate(job.shader).resolve()))
     stand_in = str(Path(job.stand_in).resolve()) if job.stand_in else None
     options = RenderOptions(r.spec.wants_float, job.zero_init, stand_in, job.timeout,
-                            job.compile_timeout, ssaa=job.ssaa, ssaa_filter=job.ssaa_filter,
-                            motion_blur=job.motion_blur)
+                            job.compile_timeout, job.read_timeout, ssaa=job.ssaa,
+                            ssaa_filter=job.ssaa_filter, motion_blur=job.motion_blur)
     with open_client(job.cluster, job.workers) as client:
         yield client, shader, options
 
@@ -155,7 +155,7 @@ def farm_tiles(job: RenderJob, r: ResolvedJob, bands: list[list[tiles.Tile]], *,
     ``r`` describes, one task each, in order: what
     :func:`~shadertoy_cli.render.tiles.draw_tile` makes on one machine."""
     with _farm(job, r) as (client, shader, options):
-        farm_plan = plan_tiles(shader, r.size, r.frames, r.emit, options, bands,
+        farm_plan = plan_tiles(shader, r.size, r.run, options, bands,
                                state=r.resume, keep_last_state=final_state is not None)
         yield from run_plan(client, farm_plan, final_state=final_state)
 
@@ -174,16 +174,16 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
     with _farm(job, r) as (client, shader, options):
         workers = job.workers or worker_threads(client)
         tile = (auto_tile(shader, r.size, options, workers)
-                if encode is None and sum(r.emit) == job.motion_blur else None)
+                if encode is None and r.run.outputs == job.motion_blur else None)
         if tile is not None:
-            yield _whole(client, r, plan_tiles(shader, r.size, r.frames, r.emit, options,
+            yield _whole(client, r, plan_tiles(shader, r.size, r.run, options,
                                                tiles.plan_tiles(r.size, tile, job.ssaa,
                                                                 job.ssaa_filter),
                                                state=r.resume,
                                                keep_last_state=final_state is not None),
                          final_state)
             return
-        farm_plan = plan(shader, r.size, r.frames, r.emit, options, workers=workers,
+        farm_plan = plan(shader, r.size, r.run, options, workers=workers,
                          chunk=job.chunk, segments=segments,
                          keep_last_state=final_state is not None, encode=encode)
         text = farm_plan.note(r.shader.path)  # the shader as the user named it

@@ -66,17 +66,17 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
     stats: list = []
     o = chunk.options
     kw: dict[str, Any] = dict(
-        emit=list(chunk.emit), float_output=o.float_output, zero_init=o.zero_init,
-        stand_in=o.stand_in, timeout=o.timeout, compile_timeout=o.compile_timeout,
+        float_output=o.float_output, zero_init=o.zero_init, stand_in=o.stand_in,
+        timeout=o.timeout, compile_timeout=o.compile_timeout, read_timeout=o.read_timeout,
         cube_size=o.cube_size, resume=start, final_state=final, stats=stats)
     with _GL_LOCK, tempfile.TemporaryDirectory(prefix="shadertoy-farm-") as tmp:
         frames: list[Any]
         if chunk.tile is not None:
-            tile = draw_tile(chunk.shader, chunk.size, list(chunk.frames), kw.pop("emit"),
-                             chunk.tile, ssaa=o.ssaa, filter_name=o.ssaa_filter, **kw)
+            tile = draw_tile(chunk.shader, chunk.size, chunk.run, chunk.tile, ssaa=o.ssaa,
+                             filter_name=o.ssaa_filter, **kw)
             return _result([tile], final, stats)
         big = (chunk.size[0] * o.ssaa, chunk.size[1] * o.ssaa)
-        drawn = iter_frames(chunk.shader, big, list(chunk.frames), **kw)
+        drawn = iter_frames(chunk.shader, big, chunk.run, **kw)
         drawn = motion_blur.average(drawn, o.motion_blur)
         drawn = supersample.downsample_frames(drawn, o.ssaa, o.ssaa_filter)
         if chunk.encode:  # each frame encoded while the GL worker draws the next

@@ -23,11 +23,14 @@ from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES,
                                  frame_count, frame_span, mouse_uniform, shard_bounds,
                                  single_frame, timeline)
 from shadertoy_cli.render import motion_blur, supersample, tiles
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
-                                      iter_frames, render_sound_blocks)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_READ_TIMEOUT,
+                                      DEFAULT_TIMEOUT, MAX_SIZE, iter_frames,
+                                      render_sound_blocks)
+from shadertoy_cli.render.limits import (MAX_OUTPUT_ENV, approx_bytes, max_output_bytes,
+                                         output_memory)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
-from shadertoy_cli.render.plan import check_history, needs_history, plan_frames
+from shadertoy_cli.render.plan import FrameRun, check_history, needs_history, plan_run
 from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
                                         save_state)
 from shadertoy_cli.shader import Shader, input_files, load_shader
@@ -62,6 +65,8 @@ class RenderJob:
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
     compile_timeout: float = DEFAULT_COMPILE_TIMEOUT
+    #: seconds the GL worker may take to read and decode each media file
+    read_timeout: float = DEFAULT_READ_TIMEOUT
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
@@ -103,9 +108,9 @@ class ResolvedJob:
     shader: Shader
     spec: output.OutputSpec
     size: tuple[int, int]
-    #: every frame to draw (with history for buffers), and which of them are output
-    frames: list[FrameInputs]
-    emit: list[bool]
+    #: every frame to draw (with history for buffers) and which of them are output, held
+    #: compactly: a history of any length is its span and the frames asked for
+    run: FrameRun
     fps: float
     duration: float = 0.0  # audio only
     video: VideoPlan | None = None
@@ -115,8 +120,8 @@ class ResolvedJob:
 
     @property
     def outputs(self) -> list[FrameInputs]:
-        """The frames that are output, in order (``frames`` less those drawn for history)."""
-        return [f for f, e in zip(self.frames, self.emit) if e]
+        """The frames that are output, in order (those drawn less those drawn for history)."""
+        return list(self.run.sent)
 
 
 def _check_options(job: RenderJob) -> None:
@@ -128,7 +133,8 @@ def _check_options(job: RenderJob) -> None:
             ("--duration", job.duration, {"open_min": True}),
             ("--timeout", job.timeout, {"open_min": True, "maximum": MAX_TIMEOUT}),
             ("--compile-timeout", job.compile_timeout, {"open_min": True,
-                                                        "maximum": MAX_TIMEOUT})):
+                                                        "maximum": MAX_TIMEOUT}),
+            ("--read-timeout", job.read_timeout, {"open_min": True, "maximum": MAX_TIMEOUT})):
         if value is not None:
             check_number(name, value, **kw)
     if job.frame is not None and not 0 <= job.frame <= MAX_IFRAME:
@@ -170,7 +176,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if sound.blocks_for(duration)[1] < 1:
             raise UsageError(f"--duration {duration:g} s is less than one sample at "
                              f"{SAMPLE_RATE} Hz")
-        return ResolvedJob(shader, spec, (0, 0), [], [], 0.0, duration)
+        return ResolvedJob(shader, spec, (0, 0), FrameRun(()), 0.0, duration)
     if "Image" not in shader.passes:
         raise InputError("has no Image pass (image.glsl), so there is no picture to write; "
                          "render its Sound pass to a .wav", path=shader.path)
@@ -253,12 +259,16 @@ def resolve(job: RenderJob) -> ResolvedJob:
     # reaches the site's state
     states, resume = _states(job, shader, size, fps, frames)
     check_history(shader, frames, needs_history(shader), resume.frame if resume else 0)
-    frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
+    run = plan_run(shader, frames, resume.frame if resume else 0)
+    if job.motion_blur > 1 and len(run) * job.motion_blur > MAX_FRAMES:
+        raise UsageError(f"--motion-blur {job.motion_blur} draws {job.motion_blur} sub-frames "
+                         f"for each of {len(run)} frames, {len(run) * job.motion_blur} in all; "
+                         f"one render draws at most {MAX_FRAMES} (give fewer frames or "
+                         "sub-frames)")
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
-        frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
-        emit = [True] * len(frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video, resume=resume,
-                       states=states)
+        run = FrameRun.listed(motion_blur.subframes(frames, job.motion_blur, job.shutter),
+                              script=run.script)
+    return ResolvedJob(shader, spec, size, run, fps, video=video, resume=resume, states=states)
 
 
 def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
@@ -314,12 +324,13 @@ def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
 
 def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
     """Refuse an output that would overwrite one of the render's own inputs (``-o s.png``
-    where s.png is the shader, a texture it reads, or the --stand-in image)."""
+    where s.png is the shader, a texture it reads, or the --stand-in image), also where the
+    output reaches it through a symlink (outputs are written through links); and a
+    --save-state file that is one of them, or the output itself."""
     spec = r.spec
-    if spec.kind == "stdout":
-        return
     inputs = input_files(r.shader) + ([job.stand_in] if job.stand_in else [])
     real = {os.path.realpath(p): p for p in inputs if os.path.exists(p)}
+    outputs: list[tuple[str, str]] = []  # (the name given, the file writing it replaces)
     if spec.kind == "sequence":
         head, name = os.path.split(spec.target)
         folder = os.path.realpath(head or ".")
@@ -328,11 +339,80 @@ def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
                      re.escape(x.replace("\0", "%")) for x in parts)
         clash = next((p for rp, p in real.items() if os.path.dirname(rp) == folder
                       and re.fullmatch(rx, os.path.basename(rp))), None)
-    else:
-        clash = real.get(os.path.realpath(spec.target))
-    if clash is not None:
-        raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render reads; "
-                         "choose another output")
+        if clash is None:  # a frame's name that is a symlink to an input
+            for entry in _scandir(folder):
+                if entry.is_symlink() and re.fullmatch(rx, entry.name):
+                    clash = real.get(os.path.realpath(entry.path))
+                    if clash is not None:
+                        break
+        if clash is not None:
+            raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    elif spec.kind != "stdout":
+        outputs.append(("-o", spec.target))
+    if job.save_state:
+        outputs.append(("--save-state", job.save_state))
+    for option, target in outputs:
+        clash = real.get(os.path.realpath(target))
+        if clash is not None:
+            raise UsageError(f"{option} {target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    if len(outputs) == 2 and os.path.realpath(outputs[0][1]) == os.path.realpath(outputs[1][1]):
+        raise UsageError(f"-o {spec.target} and --save-state {job.save_state} are the same "
+                         "file; choose another for one of them")
+
+
+#: square tiles tried, largest first, when a still is over the memory cap
+_TILES_TRIED = (4096, 2048, 1024, 512, 256)
+
+
+def _check_output_memory(job: RenderJob, r: ResolvedJob) -> None:
+    """Refuse, before anything is drawn, an output that would need more memory than
+    :func:`~shadertoy_cli.render.limits.max_output_bytes` (UsageError, exit 2); for a still,
+    name the largest --tile that fits."""
+    spec = r.spec
+    if spec.kind == "wav":  # sound blocks: bounded by the WAV's own duration limit
+        return
+    cap = max_output_bytes()
+    (w, h), n = r.size, job.ssaa
+    m = supersample.margin(n, job.ssaa_filter)
+
+    def need(tile: tuple[int, int] | None) -> int:
+        drawn = None if tile is None else (min(tile[0] * n + 2 * m, w * n),
+                                           min(tile[1] * n + 2 * m, h * n))
+        return output_memory(spec.kind, spec.wants_float, r.size, ssaa=n,
+                             motion_blur=job.motion_blur, drawn=drawn)
+
+    needed = need(job.tile)
+    if needed <= cap:
+        return
+    what = {"still": "still", "stdout": "stream", "sequence": "sequence", "gif": "GIF",
+            "video": "video"}.get(spec.kind, "output")
+    ext = f"{spec.ext} " if spec.ext and spec.kind in ("still", "sequence") else ""
+    quality = "".join(f" at {o} {v}" for o, v in (("--ssaa", n), ("--motion-blur",
+                      job.motion_blur)) if v > 1)
+    tiled = f" in {job.tile[0]}x{job.tile[1]} tiles" if job.tile else ""
+    message = (f"this {w}x{h} {ext}{what}{quality}{tiled} needs about {approx_bytes(needed)} of "
+               f"memory to draw and write, over the {approx_bytes(cap)} cap "
+               f"(${MAX_OUTPUT_ENV})")
+    if spec.kind == "still":
+        fits = [t for t in _TILES_TRIED if t < max(w, h) and t * n + 2 * m <= MAX_SIZE
+                and (job.tile is None or t * t < job.tile[0] * job.tile[1])
+                and need((t, t)) <= cap]
+        if fits:
+            t = fits[0]
+            raise UsageError(f"{message}: --tile {t}x{t} draws it in pieces and streams its "
+                             f"rows in about {approx_bytes(need((t, t)))}; or raise the cap")
+        raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+    raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+
+
+def _scandir(folder: str) -> list[os.DirEntry[str]]:
+    try:
+        with os.scandir(folder) as it:
+            return list(it)
+    except OSError:
+        return []
 
 
 def _stdout_write(stdout: BinaryIO, data: bytes | memoryview) -> None:
@@ -393,6 +473,7 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     if job.save_state:
         output.check_writable(job.save_state)
     _check_not_an_input(job, r)
+    _check_output_memory(job, r)
     for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
         if given is not None:
             reading.stat_regular(given, what)
@@ -412,11 +493,13 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
-                                            compile_timeout=job.compile_timeout),
+                                            compile_timeout=job.compile_timeout,
+                                            read_timeout=job.read_timeout),
                         samples)
         return [spec.target]
     render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
-                                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+                                     compile_timeout=job.compile_timeout,
+                                     read_timeout=job.read_timeout, stand_in=job.stand_in)
     final: list[SimState] | None = [] if job.save_state else None
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter
@@ -432,7 +515,7 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
                 finally:  # stopped early: the cluster closes now
                     pieces.close()
             else:
-                tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
+                tiles.render_tiled(r.shader, r.size, r.run, band_writer.write,
                                    tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
                                    float_output=spec.wants_float, progress=progress,
                                    resume=r.resume, final_state=final, **render_kw)
@@ -448,8 +531,8 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         sequence_writer = EncodedSequenceWriter
     else:
         big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
-        frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
-                                  emit=r.emit, resume=r.resume, final_state=final, **render_kw)
+        frames_iter = iter_frames(r.shader, big, r.run, float_output=spec.wants_float,
+                                  resume=r.resume, final_state=final, **render_kw)
         frames_iter = motion_blur.average(frames_iter, job.motion_blur)
         frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
     try:
@@ -474,7 +557,7 @@ def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
                   sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
                   ) -> list[str]:
     spec = r.spec
-    total = sum(r.emit) // job.motion_blur
+    total = r.run.outputs // job.motion_blur
     if progress:
         progress(0, total)
     written: list[str] = []
@@ -539,7 +622,7 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     from shadertoy_cli.media import soundtrack
 
     assert r.video is not None
-    count = sum(r.emit) // job.motion_blur
+    count = r.run.outputs // job.motion_blur
     start = job.start or 0.0
     if job.no_audio:
         return None
@@ -550,7 +633,8 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     rate = sound.SAMPLE_RATE
     first = round(start * rate)
     return soundtrack.sound_pass_track(
-        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout), first,
+        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout,
+                                      read_timeout=job.read_timeout), first,
         r.video.samples_at(count, rate), rate)
 
 

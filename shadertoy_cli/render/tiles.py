@@ -21,10 +21,9 @@ from typing import Any, Callable, Iterable, Iterator, Sequence
 import numpy as np
 
 from shadertoy_cli.errors import UsageError
-from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.render import motion_blur, supersample
 from shadertoy_cli.render.api import MAX_SIZE, iter_frames
-from shadertoy_cli.render.plan import needs_history
+from shadertoy_cli.render.plan import FrameRun, needs_history
 from shadertoy_cli.shader import Shader
 
 #: the largest still we write, each side
@@ -95,20 +94,19 @@ def check_tiling(shader: Shader, size: tuple[int, int], tile: tuple[int, int],
             f"every tile, and GL holds at most {MAX_SIZE} each side; make the still smaller")
 
 
-def draw_tile(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
-              emit: Sequence[bool], t: Tile, *, ssaa: int = 1,
+def draw_tile(shader: Shader, size: tuple[int, int], run: FrameRun, t: Tile, *, ssaa: int = 1,
               filter_name: str = supersample.DEFAULT_FILTER, float_output: bool = False,
               **render: Any) -> np.ndarray:
-    """Tile ``t`` of the ``size`` still: its region drawn (``frames``, the emitted ones averaged:
+    """Tile ``t`` of the ``size`` still: its region drawn (``run``, the frames it sends back averaged:
     the sub-frames of ``--motion-blur``, usually one), filtered down by ``ssaa`` and cut to
     the tile's own ``t.h`` x ``t.w`` pixels. ``render`` goes to
     :func:`~shadertoy_cli.render.api.iter_frames`."""
     big = (size[0] * ssaa, size[1] * ssaa)
-    drawn = iter_frames(shader, (t.rw, t.rh), frames, emit=emit, float_output=float_output,
+    drawn = iter_frames(shader, (t.rw, t.rh), run, float_output=float_output,
                         tile=(t.rx, t.ry) + big, **render)
     # drawn to the end: the GL worker's job is finished (and its end state read) before the
     # next tile's, so the worker is kept for it rather than killed mid-job
-    (arr,) = motion_blur.average(drawn, sum(emit))
+    (arr,) = motion_blur.average(drawn, run.outputs)
     if ssaa > 1:
         return supersample.downsample(arr, ssaa, filter_name, full=size, origin=(t.rx, t.ry),
                                       box=(t.x, t.y, t.w, t.h))
@@ -131,13 +129,13 @@ def bands_of(bands: Sequence[Sequence[Tile]], width: int,
         yield band
 
 
-def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInputs],
-                 emit: Sequence[bool], write_band: Callable[[np.ndarray], None], *,
+def render_tiled(shader: Shader, size: tuple[int, int], run: FrameRun,
+                 write_band: Callable[[np.ndarray], None], *,
                  tile: tuple[int, int], ssaa: int = 1,
                  filter_name: str = supersample.DEFAULT_FILTER, float_output: bool = False,
                  progress: Callable[[int, int], None] | None = None,
                  final_state: list | None = None, **render: Any) -> None:
-    """Draw the emitted frames of ``frames`` as one ``size`` still in tiles, their average
+    """Draw the emitted frames of ``run`` as one ``size`` still in tiles, their average
     (the sub-frames of ``--motion-blur``; usually there is one), and hand each band of rows,
     top first, to ``write_band``. ``render`` goes to
     :func:`~shadertoy_cli.render.api.iter_frames` (timeouts apply to each tile; ``resume``
@@ -145,7 +143,7 @@ def render_tiled(shader: Shader, size: tuple[int, int], frames: Sequence[FrameIn
     tile simulates whole (the last tile's is kept)."""
     bands = plan_tiles(size, tile, ssaa, filter_name)
     every = [t for row in bands for t in row]
-    pieces = (draw_tile(shader, size, frames, emit, t, ssaa=ssaa, filter_name=filter_name,
+    pieces = (draw_tile(shader, size, run, t, ssaa=ssaa, filter_name=filter_name,
                         float_output=float_output, **render,
                         **({"final_state": final_state} if t is every[-1] else {}))
               for t in every)
