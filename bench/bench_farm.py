@@ -57,13 +57,15 @@ def _costs(address: str) -> dict:
     from shadertoy_cli.farm.tasks import render_chunk
     from shadertoy_cli.frame import timeline
     from shadertoy_cli.media import output
+    from shadertoy_cli.render.plan import FrameRun
     from shadertoy_cli.shader import load_shader
 
     shader = load_shader(SHADER)
     frames = timeline(count=16, fps=30.0)
     opts = RenderOptions(timeout=60.0, compile_timeout=60.0)
-    raw = plan(shader, SIZE, frames, [True] * 16, opts, workers=1, chunk=16).chunks[0]
-    png = plan(shader, SIZE, frames, [True] * 16, opts, workers=1, chunk=16,
+    run = FrameRun.listed(frames)
+    raw = plan(shader, SIZE, run, opts, workers=1, chunk=16).chunks[0]
+    png = plan(shader, SIZE, run, opts, workers=1, chunk=16,
                encode=".png").chunks[0]
 
     def transfer(client, chunk, name: str):

@@ -165,6 +165,7 @@ def iter_frames(
     contents; a shader without buffers has an empty one).
     """
     w, h = _check_size(size)
+    whole = (w, h) if tile is None else (tile[2], tile[3])  # the buffers' size
     if isinstance(frames, FrameRun):  # planned by the caller: sent back in its order
         if emit is not None:
             raise ValueError("give emit with a list of frames, not with a FrameRun")
@@ -176,7 +177,7 @@ def iter_frames(
         from shadertoy_cli.render.state import check_resumable
 
         start = first.frame if run.span is not None else min(f.frame for f in run.frames)
-        check_resumable(resume, shader, (w, h), first.fps, start, zero_init=zero_init,
+        check_resumable(resume, shader, whole, first.fps, start, zero_init=zero_init,
                         cube_size=cube_size)
     if emit is None and not isinstance(frames, FrameRun):  # plan the history and the script
         asked = run.frames
@@ -217,7 +218,7 @@ def iter_frames(
             assert final_state is not None
             last = run.last()
             assert last is not None
-            final_state.append(_state_after(shader, (w, h), last,
+            final_state.append(_state_after(shader, whole, last,
                                             _expect(msg, BufferState).buffers, zero_init,
                                             cube_size))
             msg = worker.receive(_deadline(timeout), late=_done_late(timeout, 0),
