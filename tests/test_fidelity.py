@@ -393,3 +393,209 @@ def test_main_image_renamed_by_a_macro_is_st004_at_the_define(tmp_path):
     assert r.exit_code == 1
     assert r.output.startswith(f"{p}:2:9: error: `mainImage` is a macro here: the site's main() "
                                "calls mainImage before this code"), r.output
+
+
+# --- textures uploaded as the site uploads them (effect.js NewTexture, piLibs) ----------------
+# Expected values are analytic from the site's code: an RGBA8 upload of the file's bytes (the
+# player never reads `srgb`), or R8 for four stock textures (red alone: (r, 0, 0, 1)).
+
+def _texture_shader(tmp_path: Path, px: np.ndarray, file: str, sampler: str,
+                    body: str = "c = texelFetch(iChannel0, ivec2(f), 0);") -> Path:
+    from PIL import Image  # the file's bytes exactly (write_still treats alpha as associated)
+
+    d = tmp_path / "shader"
+    d.mkdir(exist_ok=True)
+    Image.fromarray(px).save(d / file)
+    return folder(tmp_path, {
+        "image.glsl": f"void mainImage(out vec4 c, in vec2 f) {{ {body} }}",
+        "shadertoy.toml": f'[image]\niChannel0 = {{ texture = "{file}", {sampler} }}\n'})
+
+
+@pytest.mark.parametrize("filt", ["nearest", "mipmap"])
+def test_an_srgb_texture_reads_back_its_bytes_as_on_the_site(tmp_path, filt):
+    # Sampler2Renderer passes filter, wrap and vflip only; the upload is RGBA8: every byte k
+    # of the file reads k / 255 with srgb = true (we decoded it to linear: 128 read 0.2158),
+    # and colour is never multiplied by alpha (UNPACK_PREMULTIPLY_ALPHA_WEBGL false; we read
+    # PNGs premultiplied: 255 under alpha 253 read 253). Row 1 of the picture shows the
+    # texels' alpha (the Image pass's own alpha is forced to 1)
+    k = np.arange(256, dtype=np.uint8)
+    px = np.stack([k, 255 - k, k * 7, k[::-1] * 3], -1)[None]  # k * 7 wraps around 256
+    d = _texture_shader(tmp_path, px, "t.png", f'filter = "{filt}", srgb = true',
+                        "vec4 t = texelFetch(iChannel0, ivec2(f.x, 0), 0); "
+                        "c = f.y < 1.0 ? t : vec4(t.a);")
+    a = render_frame(load_shader(d), (256, 2), float_output=True)
+    want = px[0].astype(np.float64).copy()
+    for got, ref in ((a[1, :, :3], want[:, :3]), (a[0, :, 0], want[:, 3])):
+        assert np.array_equal(np.round(got * 255), ref) and np.allclose(got, ref / 255, atol=1e-6)
+
+
+STOCK_R8 = {  # site media name -> asset id (effect.js: these ids upload as TEXFMT.C1I8)
+    "85a6d68622b36995ccb98a89bbb119edf167c914660e4450d313de049320005c": "Xdf3zn",
+    "0a40562379b63dfb89227e6d172f39fdce9022cba76623f1054a2c83d6c0ba5d": "4sf3Rn",
+    "0c7bf5fe9462d5bffbd11126e82908e39be3ce56220d900f633d58fb432e56f5": "4dXGzn",
+    "ad56fba948dfba9ae698198c109e71f118a54d209c0ea50d77ea546abad89c57": "4sf3Rr",
+}
+
+
+@pytest.mark.parametrize("stem", sorted(STOCK_R8))
+def test_the_four_single_channel_stock_textures_read_red_only(tmp_path, stem):
+    # R8 (iFormatPI2GL: C1I8 -> R8, RED, UNSIGNED_BYTE): .g and .b read 0, .a reads 1; the
+    # size is reported as for any texture
+    px = np.zeros((2, 3, 4), np.uint8)
+    px[..., 0] = [[10, 20, 30], [40, 50, 60]]
+    px[..., 1], px[..., 2], px[..., 3] = 90, 120, 200
+    d = _texture_shader(tmp_path, px, f"{stem}.png", 'filter = "nearest", vflip = false',
+                        "vec4 t = texelFetch(iChannel0, ivec2(f), 0); c = vec4(t.r, t.g, t.b + "
+                        "t.a * 2.0, 1);")
+    a = render_frame(load_shader(d), (3, 2), float_output=True)[::-1]  # rows as in the file
+    assert np.array_equal(np.round(a[..., 0] * 255), px[..., 0])
+    assert (a[..., 1] == 0).all() and (a[..., 2] == 2).all()  # g 0, b 0, a 1
+    (d / "image.glsl").write_text("void mainImage(out vec4 c, in vec2 f) "
+                                  "{ c = vec4(iChannelResolution[0].xy, iCh0.size.z, 1); }")
+    assert tuple(render_frame(load_shader(d), (1, 1), float_output=True)[0, 0]) == (3, 2, 1, 1)
+
+
+def test_another_name_for_the_same_image_reads_all_four_channels(tmp_path):
+    px = np.zeros((1, 1, 4), np.uint8)
+    px[...] = (10, 90, 120, 200)
+    d = _texture_shader(tmp_path, px, "noise.png", 'filter = "nearest"',
+                        "c = texelFetch(iChannel0, ivec2(0), 0).gbaa;")
+    a = render_frame(load_shader(d), (1, 1), float_output=True)[0, 0]
+    assert np.array_equal(np.round(a[:3] * 255), px[0, 0, 1:])
+
+
+def test_a_stock_r8_texture_in_the_sound_pass_reads_red_only(tmp_path):
+    # the Sound pass's textures go through the same upload (iRenderSound binds them)
+    from shadertoy_cli.media.output import write_still
+    from shadertoy_cli.media.wav import decode_block
+    from shadertoy_cli.render.api import render_sound_blocks
+
+    stem = sorted(STOCK_R8)[0]
+    d = tmp_path / "shader"
+    d.mkdir()
+    px = np.zeros((1, 1, 4), np.uint8)
+    px[...] = (64, 200, 200, 255)
+    write_still(d / f"{stem}.png", px)
+    folder(tmp_path, {
+        "sound.glsl": """
+            vec2 mainSound(int samp, float time) {
+                vec4 t = texelFetch(iChannel0, ivec2(0), 0);
+                return vec2(t.r, t.g) * 2.0 - 1.0;
+            }""",
+        "shadertoy.toml": f'[sound]\niChannel0 = {{ texture = "{stem}.png", filter = "nearest" }}\n'})
+    pcm = decode_block(next(render_sound_blocks(load_shader(d), 1)))
+    v = np.array([64 / 255.0, 0.0]) * 2.0 - 1.0
+    assert pcm[0].tolist() == list((np.floor((0.5 + 0.5 * v) * 65536) - 32767).astype(int))
+
+
+# --- a buffer's sampler state is its textures' (effect.js NewTexture, Paint_Image) -----------
+
+_RAMP = """
+    void mainImage(out vec4 c, in vec2 f) { c = vec4(f.x / iResolution.x, 0.0, 0.0, 1.0); }"""
+
+
+@pytest.mark.parametrize("image_wrap, buffer_b_wrap", [("clamp", "repeat"), ("repeat", "clamp")])
+def test_a_buffers_wrap_is_the_last_loaded_inputs_for_every_reader(tmp_path, image_wrap,
+                                                                   buffer_b_wrap):
+    # Buffer A over 4x1 texels holds 0.125, 0.375, 0.625, 0.875. The site sets a buffer's wrap
+    # on its textures as each input is loaded (SetSamplerWrap in NewTexture): Image, then the
+    # buffers (the JSON's order), so Buffer B's setting holds for the Image pass too
+    d = folder(tmp_path, {
+        "buffer_a.glsl": _RAMP,
+        "buffer_b.glsl": "void mainImage(out vec4 c, in vec2 f) "
+                         "{ c = texture(iChannel0, vec2(1.3, 0.5)); }",
+        "image.glsl": "void mainImage(out vec4 c, in vec2 f) { c = vec4(texture(iChannel0, "
+                      "vec2(1.3, 0.5)).x, texelFetch(iChannel1, ivec2(0), 0).x, 0.0, 1.0); }",
+        "shadertoy.toml": f'[buffer_b]\niChannel0 = {{ pass = "Buffer A", filter = "nearest", '
+                          f'wrap = "{buffer_b_wrap}" }}\n'
+                          f'[image]\niChannel0 = {{ pass = "Buffer A", filter = "nearest", '
+                          f'wrap = "{image_wrap}" }}\n'
+                          'iChannel1 = { pass = "Buffer B", filter = "nearest" }\n'})
+    a = frame_of(d, 1, (4, 1))[0, 0]
+    expect = 0.375 if buffer_b_wrap == "repeat" else 0.875  # u 1.3 -> 0.3 (texel 1) or texel 3
+    assert (a[0], a[1]) == (expect, expect)
+
+
+def test_two_channels_reading_one_buffer_both_get_the_last_channels_filter(tmp_path):
+    # Paint_Image sets each buffer channel's filter on the texture itself, channel 0 to 3, so
+    # channel 0's "nearest" is overwritten by channel 1's "linear" before the draw: both read
+    # linearly, 0.3 between the texels 0.125 and 0.375 (nearest would give 0.375)
+    d = folder(tmp_path, {
+        "buffer_a.glsl": _RAMP,
+        "image.glsl": "void mainImage(out vec4 c, in vec2 f) { c = vec4(texture(iChannel0, "
+                      "vec2(0.3, 0.5)).x, texture(iChannel1, vec2(0.3, 0.5)).x, 0.0, 1.0); }",
+        "shadertoy.toml": '[image]\n'
+                          'iChannel0 = { pass = "Buffer A", filter = "nearest", wrap = "clamp" }\n'
+                          'iChannel1 = { pass = "Buffer A", filter = "linear", wrap = "clamp" }\n'})
+    a = frame_of(d, 1, (4, 1))[0, 0]
+    assert a[0] == pytest.approx(0.3, abs=2e-3) and a[1] == pytest.approx(0.3, abs=2e-3)
+
+
+@pytest.mark.parametrize("order, wrap_a", [(("Buffer B", "Buffer A"), "repeat"),
+                                            (("Buffer A", "Buffer B"), "clamp")])
+def test_site_samplers_follow_the_load_order(order, wrap_a):
+    # loaded as the JSON lists the passes (Image, then the buffers in draw order), each pass's
+    # inputs in channel order: the last input naming Buffer A sets its wrap for all readers
+    from shadertoy_cli.manifest import ShaderManifest
+    from shadertoy_cli.passes import ChannelInput, InputKind, Pass, PassKind, Sampler
+    from shadertoy_cli.render.channels import site_samplers
+    from shadertoy_cli.shader import Shader
+
+    def buf(src: str, filt: str, wrap: str) -> ChannelInput:
+        return ChannelInput(InputKind.BUFFER, src, Sampler(filter=filt, wrap=wrap))
+
+    tex = ChannelInput(InputKind.TEXTURE, "t.png", Sampler(filter="nearest", wrap="clamp"))
+    passes = {
+        "Image": Pass("Image", PassKind.IMAGE, "", channels=(
+            buf("Buffer A", "nearest", "clamp"), tex, None, None)),
+        "Buffer A": Pass("Buffer A", PassKind.BUFFER, "", channels=(
+            buf("Buffer B", "linear", "repeat"), buf("Buffer A", "nearest", "repeat"), None,
+            None)),
+        "Buffer B": Pass("Buffer B", PassKind.BUFFER, "", channels=(
+            buf("Buffer A", "mipmap", "repeat"), buf("Buffer A", "linear", "clamp"), None, None)),
+    }
+    got = site_samplers(Shader(passes=passes, manifest=ShaderManifest(order=order)))
+    assert ("Image", 1) not in got  # a file input keeps its own sampler (a texture of its own)
+    assert got[("Image", 0)] == Sampler(filter="nearest", wrap=wrap_a)
+    assert got[("Buffer B", 0)] == got[("Buffer B", 1)] == Sampler(filter="linear", wrap=wrap_a)
+    assert got[("Buffer A", 1)] == Sampler(filter="nearest", wrap=wrap_a)
+    assert got[("Buffer A", 0)] == Sampler(filter="linear", wrap="repeat")  # Buffer B's one
+
+
+# --- the keyboard in Cube A ----------------------------------------------------------------
+
+def test_the_keyboard_reports_resolution_zero_in_cube_a(tmp_path):
+    # Cube A's uniforms come from SetUniforms, whose keyboard branch sets no resolution; the
+    # Image pass's (Paint_Image) reports 256 x 3 x 1. The keyboard is still bound in Cube A.
+    d = folder(tmp_path, {
+        "cube_a.glsl": """
+            void mainCubemap(out vec4 c, in vec2 f, in vec3 ro, in vec3 rd) {
+                vec3 r = iChannelResolution[1];
+                c = vec4(r.x + r.z, r.y, texelFetch(iChannel1, ivec2(0), 0).x + 0.5, 1.0);
+            }""",
+        "image.glsl": """
+            void mainImage(out vec4 c, in vec2 f) {
+                c = f.x < 1.0 ? texture(iChannel0, vec3(1, 0, 0)) : vec4(iChannelResolution[1], 0);
+            }""",
+        "shadertoy.toml": '[cube_a]\niChannel1 = { keyboard = true }\n'
+                          '[image]\niChannel0 = { pass = "Cube A", filter = "nearest" }\n'
+                          'iChannel1 = { keyboard = true }\n'})
+    a = frame_of(d, 1, (2, 1), cube_size=8)[0]
+    assert tuple(a[0][:3]) == (0.0, 0.0, 0.5) and tuple(a[1][:3]) == (256.0, 3.0, 1.0)
+
+
+def test_one_file_read_nearest_then_mipmap_has_its_mipmaps(tmp_path):
+    # the site makes a texture per input, each with its own mipmaps; sharing one texture here,
+    # a mipmap reader after a nearest one read an incomplete texture: (0, 0, 0, 1)
+    from PIL import Image
+
+    d = tmp_path / "shader"
+    d.mkdir()
+    Image.fromarray(np.full((4, 4, 4), 200, np.uint8)).save(d / "t.png")
+    folder(tmp_path, {
+        "image.glsl": "void mainImage(out vec4 c, in vec2 f) { c = vec4(texture(iChannel0, "
+                      "vec2(0.5)).r, textureLod(iChannel1, vec2(0.5), 1.0).r, 0, 1); }",
+        "shadertoy.toml": '[image]\niChannel0 = { texture = "t.png", filter = "nearest" }\n'
+                          'iChannel1 = { texture = "t.png", filter = "mipmap" }\n'})
+    a = render_frame(load_shader(d), (1, 1), float_output=True)[0, 0]
+    assert round(a[0] * 255) == 200 and round(a[1] * 255) == 200

@@ -158,14 +158,6 @@ def test_wrap_repeat_versus_clamp(tmp_path):
     assert sample(tmp_path, 'filter = "nearest", wrap = "clamp"', body)[0] == 0.0
 
 
-def test_srgb_decodes_to_linear(tmp_path):
-    body = "c = texture(iChannel0, vec2(0.75, 0.75));"  # the blue 128 texel
-    plain = sample(tmp_path, 'filter = "nearest", srgb = false', body)[2]
-    srgb = sample(tmp_path, 'filter = "nearest", srgb = true', body)[2]
-    assert plain == pytest.approx(128 / 255, abs=1e-3)
-    assert srgb == pytest.approx(((128 / 255 + 0.055) / 1.055) ** 2.4, abs=2e-3)
-
-
 def test_channel_resolution_and_struct_filled_in(tmp_path):
     a = sample(tmp_path, 'filter = "nearest"',
                "c = vec4(iChannelResolution[0].xy, iCh0.size.x + float(iCh0.loaded) * 10.0, 1);")

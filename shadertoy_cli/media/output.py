@@ -331,8 +331,11 @@ def png_bytes(arr: np.ndarray) -> bytes:
         os.unlink(tmp)
 
 
-def read_image(path: str | os.PathLike[str], *, max_side: int | None = None) -> np.ndarray:
+def read_image(path: str | os.PathLike[str], *, max_side: int | None = None,
+               unassociated: bool = False) -> np.ndarray:
     """An image file as an (h, w, c) array (uint8 for 8-bit files, float32 otherwise).
+    ``unassociated``: the colour as the file stores it, not multiplied by its alpha
+    (OpenImageIO's default for PNG and the like), as a browser decodes a texture for WebGL.
 
     Only a regular file is read (a FIFO or device is refused, see :mod:`.reading`); an image
     wider or taller than ``max_side``, or decoding to more than
@@ -342,8 +345,11 @@ def read_image(path: str | os.PathLike[str], *, max_side: int | None = None) -> 
 
     st = reading.stat_regular(path, "image")
     reading.check_decoded_size(st.st_size, "the file", path, verb="is")
+    config = oiio.ImageSpec()
+    if unassociated:
+        config.attribute("oiio:UnassociatedAlpha", 1)
     with _quiet_stderr() as said:
-        inp = oiio.ImageInput.open(str(path))
+        inp = oiio.ImageInput.open(str(path), config)
     if inp is None:
         raise InputError(f"cannot read image: {_decoder_words(oiio.geterror(), said)}",
                          path=path)

@@ -19,11 +19,33 @@ IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".exr", ".hdr", ".tif", ".tiff", ".bm
                   ".webp", ".gif"}
 MAX_TEXTURE = 8192
 
+#: The stock textures the site's player uploads with one channel (R8), by their media file
+#: name on the site (``/media/a/<name>.png``, the name ``shadertoy import`` keeps) and asset id.
+#: effect.js NewTexture: ``if (url.mID === "Xdf3zn" || url.mID === "4sf3Rn" || url.mID ===
+#: "4dXGzn" || url.mID === "4sf3Rr") channels = renderer.TEXFMT.C1I8;`` and piLibs maps C1I8 to
+#: ``R8, RED, UNSIGNED_BYTE``: the image's red channel alone, so ``.g`` and ``.b`` read 0.
+SINGLE_CHANNEL_STOCK = {
+    "85a6d68622b36995ccb98a89bbb119edf167c914660e4450d313de049320005c": ("Xdf3zn", "Bayer"),
+    "0a40562379b63dfb89227e6d172f39fdce9022cba76623f1054a2c83d6c0ba5d":
+        ("4sf3Rn", "Gray Noise Small"),
+    "0c7bf5fe9462d5bffbd11126e82908e39be3ce56220d900f633d58fb432e56f5":
+        ("4dXGzn", "Gray Noise Medium"),
+    "ad56fba948dfba9ae698198c109e71f118a54d209c0ea50d77ea546abad89c57": ("4sf3Rr", "Pebbles"),
+}
+
+
+def single_channel_stock(path: str | Path) -> bool:
+    """Whether ``path`` is one of the stock textures the site uploads as R8 (by its site media
+    name; a renamed copy is an ordinary image)."""
+    return Path(path).stem.lower() in SINGLE_CHANNEL_STOCK
+
 
 def read_rgba(path: str | Path) -> np.ndarray:
     """An image file as (h, w, 4) RGBA, row 0 = top of the file; uint8 for 8-bit files, float32
-    otherwise. Grey becomes (g, g, g, 1), RGB gets alpha 1, as a browser decodes images."""
-    a = read_image(path, max_side=MAX_TEXTURE)
+    otherwise. Grey becomes (g, g, g, 1), RGB gets alpha 1, as a browser decodes images; the
+    colour is the file's own, never multiplied by its alpha (the site uploads with
+    UNPACK_PREMULTIPLY_ALPHA_WEBGL false and no colour-space conversion)."""
+    a = read_image(path, max_side=MAX_TEXTURE, unassociated=True)
     one = 255 if a.dtype == np.uint8 else 1.0
     c = a.shape[2]
     if c == 1:

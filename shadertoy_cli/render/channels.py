@@ -7,20 +7,22 @@ Runs in the GL worker only (it needs a moderngl context).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from shadertoy_cli.media import textures as inputs_mod
-from shadertoy_cli.passes import BUFFER_PASSES, ChannelInput, InputKind, PassKind, Sampler
+from shadertoy_cli.passes import (BUFFER_PASSES, BUFFERS, CUBE_A, ChannelInput, InputKind, Pass,
+                                  PassKind, Sampler, render_order)
 from shadertoy_cli.shader import Shader
 
-GL_SRGB8_ALPHA8 = 0x8C43
 
 
 def texture_key(ch: ChannelInput) -> str:
-    """Inputs with the same key share one GL texture."""
-    return f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}:{ch.sampler.srgb}"
+    """Inputs with the same key share one GL texture. (``srgb`` is not in it: the site's
+    player never reads that flag, see :func:`load_texture`.)"""
+    return f"{ch.kind.value}:{ch.source}:{ch.sampler.vflip}"
 
 
 def read_key(ch: ChannelInput) -> str:
@@ -72,11 +74,16 @@ def load_texture(ctx: Any, ch: ChannelInput,
         if ch.sampler.vflip:
             a = a[::-1]  # the site's default: row 0 of the file is the top (v = 1)
         h, w = a.shape[:2]
+        # The site's upload (effect.js NewTexture -> piLibs CreateTextureFromImage) is RGBA8 as
+        # the file holds it whatever the sampler's `srgb` says: Sampler2Renderer passes only
+        # filter, wrap and vflip, and nothing in the player reads `srgb`. So no sRGB decoding.
+        # Four stock textures go up as R8 (the red channel; green and blue read 0).
+        comps = 1 if inputs_mod.single_channel_stock(ch.source) else 4
+        a = np.ascontiguousarray(a[..., :comps])
         if a.dtype == np.uint8:
-            tex = ctx.texture((w, h), 4, np.ascontiguousarray(a).tobytes(),
-                              internal_format=GL_SRGB8_ALPHA8 if ch.sampler.srgb else None)
+            tex = ctx.texture((w, h), comps, a.tobytes())
         else:
-            tex = ctx.texture((w, h), 4, np.ascontiguousarray(a, np.float32).tobytes(),
+            tex = ctx.texture((w, h), comps, np.ascontiguousarray(a, np.float32).tobytes(),
                               dtype="f4")
         res = (float(w), float(h), 1.0)
     elif ch.kind is InputKind.CUBEMAP:
@@ -106,6 +113,52 @@ def load_texture(ctx: Any, ch: ChannelInput,
     if ch.sampler.filter == "mipmap":
         tex.build_mipmaps()
     return tex, res
+
+
+def load_order(shader: Shader) -> list[Pass]:
+    """The passes in the order the site's ``Effect.Load`` creates their inputs: the order of
+    the shader's JSON ``renderpass`` list as ``shadertoy export`` writes it (Image, Common, the
+    buffers in their draw order, Cube A, Sound). An imported JSON's own order of the Image pass
+    among the others, and of the inputs within a pass, is not kept: inputs go in channel order."""
+    names = ("Image", "Common") + render_order(shader.buffer_order)[1:5] + (CUBE_A, "Sound")
+    return [shader.passes[n] for n in names if n in shader.passes]
+
+
+def reads_buffer(ch: ChannelInput | None) -> bool:
+    """Whether ``ch`` reads a pass's output (Buffer A-D or Cube A) rather than a file."""
+    return ch is not None and ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP) \
+        and ch.source in BUFFER_PASSES
+
+
+def site_samplers(shader: Shader) -> dict[tuple[str, int], Sampler]:
+    """The filter and wrap the site's player really samples each buffer and Cube A channel
+    with, by (pass name, channel); file inputs keep their own (each has a texture of its own
+    there). The site has no sampler objects: it sets a buffer's state on its two textures.
+
+    - Wrap, once, as the inputs are loaded (effect.js NewTexture's buffer branch ends with
+      ``this.SetSamplerWrap(slot, url.mSampler.wrap, buffers)``, which sets it on both
+      ``buffers[inp.id].mTexture[0]`` and ``[1]``), so the last input naming a buffer in
+      :func:`load_order` gives its wrap to every pass that reads it. Cube A's textures are made
+      CLAMP (ResizeCubemapBuffer) and no input sets their wrap.
+    - Filter, before each pass, on the texture the pass reads (Paint_Image / ProcessInputs:
+      "hack. in webgl2.0 we have samplers, so we don't need this crap here",
+      ``SetSamplerFilter(texID[i], filter, false)`` for i = 0..3), so two channels of one pass
+      reading one buffer both get the last channel's filter."""
+    wrap: dict[str, str] = {}
+    for p in load_order(shader):
+        for ch in p.channels:
+            if ch is not None and reads_buffer(ch) and ch.source in BUFFERS:
+                wrap[ch.source] = ch.sampler.wrap
+    out: dict[tuple[str, int], Sampler] = {}
+    for p in shader.passes.values():
+        last_filter = {ch.source: ch.sampler.filter for ch in p.channels
+                       if ch is not None and reads_buffer(ch)}
+        for i, ch in enumerate(p.channels):
+            if ch is None or not reads_buffer(ch):
+                continue
+            w = "clamp" if ch.source == CUBE_A else wrap.get(ch.source, ch.sampler.wrap)
+            out[(p.name, i)] = replace(ch.sampler, filter=last_filter[ch.source], wrap=w)
+    return out
 
 
 def make_sampler(ctx: Any, s: Sampler, cube_or_3d: bool) -> Any:

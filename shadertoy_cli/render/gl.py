@@ -25,8 +25,7 @@ from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, CUBE_SIZE, SOUND_BLOCK, ChannelInput,
                                   InputKind, Pass, PassKind, sound_input_problem)
 from shadertoy_cli.render.channels import (detach, load_texture, make_sampler, read_key,
-                                           texture_key,
-                                           unbound_texture)
+                                           site_samplers, texture_key, unbound_texture)
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import (FRAG_OFFSET_UNIFORM, VERTEX_SHADER, Assembled, assemble,
                                   check_entry_point)
@@ -310,6 +309,7 @@ class Renderer(GLOwner):
         self.nothing = self._keep(self.ctx.buffer(np.zeros(6, "f4").tobytes()))
         self._samplers: dict[tuple, Any] = {}
         self._textures: dict[str, tuple[Any, tuple[float, float, float]]] = {}
+        self._mipmapped: set[str] = set()
         self.targets: dict[str, _Target] = {}
         self.passes: list[_PassGL] = []
         drawn = [p for p in self.shader.in_render_order() if p.kind is not PassKind.SOUND]
@@ -341,10 +341,14 @@ class Renderer(GLOwner):
         dtype = "f4" if self.float_output else "f1"
         self.color = self._keep(self.ctx.texture(self.out_size, 4, dtype=dtype))
         self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.color]))
+        # a buffer's or Cube A's filter and wrap as the site's player leaves them on its textures
+        buffer_samplers = site_samplers(self.shader)
         for pg in self.passes:
             for i, ch in enumerate(pg.pass_.channels):
                 if ch is None:
                     continue
+                if (pg.pass_.name, i) in buffer_samplers:
+                    ch = ChannelInput(ch.kind, ch.source, buffer_samplers[(pg.pass_.name, i)])
                 if ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP) and ch.source in BUFFER_PASSES:
                     if ch.source not in self.targets:
                         raise InputError(f"iChannel{i} reads {ch.source}, but the shader has "
@@ -415,6 +419,14 @@ class Renderer(GLOwner):
         if key not in self._textures:
             tex, res = load_texture(self.ctx, ch, self.media.get(read_key(ch)))
             self._textures[key] = (self._keep(tex), res)
+            if ch.sampler.filter == "mipmap":
+                self._mipmapped.add(key)
+        elif ch.sampler.filter == "mipmap" and key not in self._mipmapped:
+            # one file on two channels shares a texture: the site gives each input a texture
+            # of its own, built with its own mipmaps; a mipmap reader after a non-mipmap one
+            # read an incomplete texture, (0, 0, 0, 1)
+            self._textures[key][0].build_mipmaps()
+            self._mipmapped.add(key)
 
     def _sampler(self, s: Any, cube_or_3d: bool) -> Any:
         key = (s.filter, s.wrap, cube_or_3d)
@@ -435,7 +447,10 @@ class Renderer(GLOwner):
             elif ch.kind is InputKind.KEYBOARD:
                 self.keyboard.write(inputs.keyboard)
                 tex = self.keyboard
-                res[i] = (256.0, 3.0, 1.0)
+                # Cube A's uniforms come from effect.js SetUniforms, whose keyboard branch only
+                # binds the texture (``texID[i] = keyboard.mTexture;``): its resolution stays 0
+                cube = pg.pass_.kind is PassKind.CUBEMAP
+                res[i] = (0.0, 0.0, 0.0) if cube else (256.0, 3.0, 1.0)
             else:
                 tex, res[i] = self._textures[texture_key(ch)]
             tex.use(location=i)

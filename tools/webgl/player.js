@@ -135,14 +135,17 @@ class StPlayer {
   async makeAsset(asset, sampler) {
     const gl = this.gl;
     const wrap = sampler.wrap, filter = sampler.filter, flip = !!sampler.vflip;
-    if (asset.kind === "image") {  // CreateTextureFromImage(T2D, image, C4I8, ...)
+    if (asset.kind === "image") {  // CreateTextureFromImage(T2D, image, C4I8 or C1I8, ...)
+      // NewTexture: ids Xdf3zn, 4sf3Rn, 4dXGzn, 4sf3Rr go up as C1I8 (R8, RED): red alone
+      const r8 = asset.channels === 1;
       const im = await stLoadImage(asset.url);
       const id = this.keep("texture", gl.createTexture());
       gl.bindTexture(gl.TEXTURE_2D, id);
       gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, flip);
       gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
       gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
-      gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, gl.RGBA, gl.UNSIGNED_BYTE, im);
+      gl.texImage2D(gl.TEXTURE_2D, 0, r8 ? gl.R8 : gl.RGBA8, r8 ? gl.RED : gl.RGBA,
+                    gl.UNSIGNED_BYTE, im);
       const wr = wrap === "clamp" ? gl.CLAMP_TO_EDGE : gl.REPEAT;
       gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, wr);
       gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, wr);

@@ -26,6 +26,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from shadertoy_cli.frame import FrameInputs
+from shadertoy_cli.media.textures import single_channel_stock
 from shadertoy_cli.passes import InputKind, PassKind
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.site.json_io import shader_to_json
@@ -118,7 +119,10 @@ def build_job(shader: Shader, size: tuple[int, int], frames: Sequence[FrameInput
                 key = f"{ch.kind.value}:{ch.source}"
                 if key not in assets:
                     if ch.kind is InputKind.TEXTURE:
-                        assets[key] = {"kind": "image", "url": _data_url(Path(ch.source))}
+                        # the site decides R8 by the input's asset id; an imported stock
+                        # texture keeps the site's media name, which stands for that id
+                        assets[key] = {"kind": "image", "url": _data_url(Path(ch.source)),
+                                       "channels": 1 if single_channel_stock(ch.source) else 4}
                     elif ch.kind is InputKind.CUBEMAP:
                         assets[key] = {"kind": "cubemap", "faces": _cube_faces(ch.source)}
                     else:
