@@ -335,8 +335,10 @@ def test_a_cubemap_face_symlinked_out_of_its_folder_is_refused(tmp_path):
 
     sky = tmp_path / "s" / "sky"
     sky.mkdir(parents=True)
-    for i in range(6):
-        write_still(sky / f"f{i}.png", np.full((2, 2, 4), i * 40, np.uint8))
+    for i in range(6):  # opaque: write_still un-premultiplies colour under alpha < 255
+        face = np.full((2, 2, 4), i * 40, np.uint8)
+        face[..., 3] = 255
+        write_still(sky / f"f{i}.png", face)
     assert [int(f[0, 0, 0]) for f in cubemap_faces(sky)] == [0, 40, 80, 120, 160, 200]
     secret = tmp_path / "secret.png"
     write_still(secret, np.full((2, 2, 4), 255, np.uint8))
