@@ -10,6 +10,7 @@ golden's or the preview server's imports.
 from __future__ import annotations
 
 import importlib
+import os
 
 import click
 
@@ -52,6 +53,11 @@ def cli() -> None:
 
 
 def main() -> None:
+    # No command calls BLAS, yet OpenBLAS starts a thread per core when numpy is imported:
+    # measured on the 2-core machine, numpy's import took 0.14 s of CPU and wall with them,
+    # 0.09 s with one (docs/bench.md, start-up). Set before anything imports numpy; a value
+    # the user gave is kept.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from shadertoy_cli.cli.signals import exit_on_signals
 
     with exit_on_signals():

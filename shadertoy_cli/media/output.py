@@ -51,6 +51,19 @@ class OutputSpec:
     def multi_frame(self) -> bool:
         return self.kind in ("gif", "video", "sequence")
 
+    @property
+    def encoded_by_oiio(self) -> bool:
+        """Its frames are encoded with OpenImageIO: a still, a sequence, PNGs to stdout."""
+        return self.kind in ("still", "sequence") or (self.kind == "stdout" and bool(self.ext))
+
+
+def import_encoder(spec: OutputSpec) -> None:
+    """Import the library that will encode ``spec``'s frames now, not at the first frame: the
+    CLI calls it while the GL worker makes its context, which the import then overlaps
+    (OpenImageIO's import measured 25-35 ms on the 2-core machine)."""
+    if spec.encoded_by_oiio:
+        import OpenImageIO  # noqa: F401
+
 
 def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
     """Classify an output target by its extension (and printf pattern)."""

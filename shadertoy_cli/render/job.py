@@ -477,6 +477,8 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
         if given is not None:
             reading.stat_regular(given, what)
+    if not job.farmed:  # while the GL worker makes its context (warm_up)
+        output.import_encoder(spec)
     if spec.kind == "stdout":
         return _render(job, r, progress, stdout, note)
     made = output.make_folders(spec.target)  # the lock sits beside the output
