@@ -9,8 +9,11 @@ golden's or the preview server's imports.
 
 from __future__ import annotations
 
+import atexit
 import importlib
 import os
+import sys
+import threading
 
 import click
 
@@ -60,5 +63,35 @@ def main() -> None:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from shadertoy_cli.cli.signals import exit_on_signals
 
-    with exit_on_signals():
-        cli(prog_name="shadertoy")
+    try:
+        with exit_on_signals():
+            cli(prog_name="shadertoy")
+    except SystemExit as e:
+        if e.code is None or isinstance(e.code, int):
+            _exit_now(e.code or 0)
+        raise
+
+
+def _exit_now(status: int) -> None:
+    """End the process with ``status`` as ``sys.exit`` would, less the interpreter's teardown
+    (freeing every module and object, ~30 ms of a one-frame render's 0.3 s, measured): the
+    exit handlers run (the GL worker is stopped, temporary folders removed) and the standard
+    streams are flushed first. Where Python's own exit would do more (a thread still running
+    is joined, a stream that cannot be flushed is reported), this returns and it does."""
+    main = threading.main_thread()
+    if any(t is not main and not t.daemon and t.is_alive() for t in threading.enumerate()):
+        return
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):
+            return
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):
+            return
+    os._exit(status)
