@@ -27,6 +27,7 @@ import signal
 import stat
 import subprocess
 import sys
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -144,6 +145,19 @@ CASES = [
               "all; one render draws at most 100000 (give fewer frames or sub-frames)"),
     bad("WAV of no samples", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration", "1e-9",
         code=USAGE, first="Error: --duration 1e-09 s is less than one sample at 44100 Hz"),
+    bad("--resume-state a FIFO", "render", "{shaders}/game-of-life", "-o", "{t}/x.png",
+        "--size", "8x8", "--resume-state", "{t}/fifo", isolate=True,
+        first="{t}/fifo: error: cannot read the state file: a FIFO (named pipe), not a regular "
+              "file"),
+    bad("--resume-state /dev/zero", "render", "{shaders}/game-of-life", "-o", "{t}/x.png",
+        "--size", "8x8", "--resume-state", "/dev/zero", isolate=True,
+        first="/dev/zero: error: cannot read the state file: a character device, not a regular "
+              "file"),
+    bad("--resume-state whose buffer claims 4 GiB (a zip bomb)", "render",
+        "{shaders}/game-of-life", "-o", "{t}/x.png", "--size", "8x8", "--resume-state",
+        "{t}/bomb.state", isolate=True,
+        first="{t}/bomb.state: error: not a usable simulation state: buffer_a is "
+              "float32[16384, 16384, 4], expected float32[8, 8, 4]"),
     bad("golden.toml that is /dev/zero", "golden", "check", "/dev/zero", code=USAGE,
         isolate=True, first="/dev/zero: error: cannot read: a character device, not a regular file"),
     # --- NaN, infinity, ranges (items 10, 11) --------------------------------------------------
@@ -285,8 +299,25 @@ def _setup(t: Path) -> None:
     (t / "script").mkdir()
     (t / "script" / "image.glsl").write_text(OK)
     (t / "script" / "shadertoy.toml").write_text("[script]\nmouse = 1.5\n")
+    _bomb_state(t / "bomb.state")
     (t / "null.png").symlink_to("/dev/null")
     (t / "dir.png").mkdir()
+
+
+def _bomb_state(path: Path) -> None:
+    """A state file of a few hundred bytes whose buffer_a announces 16384x16384 RGBA32F (4 GiB)
+    and holds nothing: read whole, it was allocated before its shape was checked."""
+    meta = {"format": "shadertoy-cli simulation state", "version": 1, "frame": 5, "width": 8,
+            "height": 8, "fps": 60.0, "cube_size": 1024, "zero_init": True,
+            "sources_sha256": "0" * 64, "buffers": {"Buffer A": "buffer_a"}}
+    with zipfile.ZipFile(path, "w") as z:
+        with z.open("meta.npy", "w") as f:
+            np.lib.format.write_array(f, np.frombuffer(json.dumps(meta).encode(), np.uint8))
+        with z.open("keyboard.npy", "w") as f:
+            np.lib.format.write_array(f, np.zeros((3, 256), np.uint8))
+        with z.open("buffer_a.npy", "w") as f:
+            np.lib.format.write_array_header_1_0(
+                f, {"descr": "<f4", "fortran_order": False, "shape": (16384, 16384, 4)})
 
 
 #: what an isolated case runs: the CLI, with a test's patch of a module constant applied

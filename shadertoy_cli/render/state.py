@@ -22,12 +22,12 @@ arrays, read with ``allow_pickle=False``); docs/scaling.md documents it. Format 
 from __future__ import annotations
 
 import hashlib
-import io
 import json
+import math
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, cast
+from typing import Any, Callable, cast
 
 import numpy as np
 
@@ -105,32 +105,54 @@ def save_state(path: str | Path, state: SimState) -> None:
             np.savez_compressed(f, **cast(dict[str, Any], arrays))
 
 
+def _array_header(npz: Any, key: str) -> tuple[tuple[int, ...], np.dtype[Any]]:
+    """The shape and dtype an ``.npy`` member announces, read from its header alone (so that
+    an array is checked before its data is decompressed: a few bytes can announce gigabytes)."""
+    with npz.zip.open(key + ".npy") as f:
+        version = np.lib.format.read_magic(f)
+        read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                else np.lib.format.read_array_header_2_0)
+        shape, _fortran, dtype = read(f)
+    return tuple(shape), dtype
+
+
 def load_state(path: str | Path) -> SimState:
-    """Read a state file; an unreadable, corrupt or foreign file is an :class:`InputError`."""
+    """Read a state file; an unreadable, corrupt or foreign file is an :class:`InputError`.
+
+    Only a regular file is read (a FIFO or ``/dev/zero`` is refused, see
+    :mod:`shadertoy_cli.media.reading`), and each array is decoded only once its header has
+    been checked against the shape the meta record implies: a small file cannot make the
+    process allocate what its headers claim."""
+    from shadertoy_cli.frame import MAX_SIZE
+    from shadertoy_cli.media import reading
+
     path = str(path)
 
     def bad(why: str) -> InputError:
         return InputError(f"not a usable simulation state: {why}", path=path)
 
+    with reading.open_regular(path, "the state file", MAX_STATE_BYTES) as (f, _size):
+        if f.read(4) != b"PK\x03\x04":
+            raise bad("not an NPZ archive (a state file is a zip of .npy arrays, from "
+                      "--save-state)")
+        f.seek(0)
+        try:
+            with np.load(f, allow_pickle=False) as npz:
+                return _read_state(npz, path, bad, MAX_SIZE)
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as e:
+            raise bad(f"a damaged NPZ archive "
+                      f"({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
+
+
+def _read_state(npz: Any, path: str, bad: Callable[[str], InputError],
+                max_side: int) -> SimState:
+    if "meta" not in npz.files:
+        raise bad("it has no meta record")
+    shape, dtype = _array_header(npz, "meta")
+    if len(shape) != 1 or dtype != np.uint8 or shape[0] > 1 << 20:
+        raise bad("its meta record is not a short uint8 array")
     try:
-        if Path(path).stat().st_size > MAX_STATE_BYTES:
-            raise bad(f"larger than {MAX_STATE_BYTES >> 30} GiB")
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise InputError(f"cannot read: {e.strerror or e}", path=path) from None
-    if not data.startswith(b"PK\x03\x04"):
-        raise bad("not an NPZ archive (a state file is a zip of .npy arrays, from --save-state)")
-    try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as e:
-        raise bad(f"a damaged NPZ archive ({str(e).splitlines()[0] if str(e) else type(e).__name__})"
-                  ) from None
-    try:
-        meta = json.loads(arrays.pop("meta").tobytes().decode("utf-8"))
-    except KeyError:
-        raise bad("it has no meta record") from None
+        meta = json.loads(npz["meta"].tobytes().decode("utf-8"))
     except (ValueError, UnicodeDecodeError) as e:
         raise bad(f"its meta record is not JSON ({e})") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
@@ -146,21 +168,32 @@ def load_state(path: str | Path) -> SimState:
         fps = float(meta["fps"])
         sources = str(meta["sources_sha256"])
         zero_init = bool(meta["zero_init"])
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, OverflowError) as e:
         raise bad(f"its meta record lacks or garbles {e}") from None
+    if not all(1 <= n <= max_side for n in (*size, cube)):
+        raise bad(f"its size {size[0]}x{size[1]} (cube {cube}) is out of range "
+                  f"(1..{max_side} each side)")
+    if not math.isfinite(fps) or fps <= 0:
+        raise bad(f"its fps {fps!r} is not a positive finite number")
     buffers = {}
     for name, key in names.items():
         if name not in PASS_FILES or key != _array_name(name):
             raise bad(f"unknown buffer {name!r}")
-        if key not in arrays:
+        if key not in npz.files:
             raise bad(f"the array {key!r} is missing")
-        shape, dtype = expected_shape(name, size, cube)
-        a = arrays[key]
-        if a.shape != shape or a.dtype != dtype:
-            raise bad(f"{key} is {a.dtype}{list(a.shape)}, expected {np.dtype(dtype)}"
-                      f"{list(shape)}")
+        want_shape, want_dtype = expected_shape(name, size, cube)
+        got_shape, got_dtype = _array_header(npz, key)
+        if got_shape != want_shape or got_dtype != want_dtype:
+            raise bad(f"{key} is {got_dtype}{list(got_shape)}, expected "
+                      f"{np.dtype(want_dtype)}{list(want_shape)}")
+        a = npz[key]
+        if a.shape != want_shape or a.dtype != want_dtype:  # what was decoded, to be sure
+            raise bad(f"{key} is {a.dtype}{list(a.shape)}, expected {np.dtype(want_dtype)}"
+                      f"{list(want_shape)}")
         buffers[name] = a
-    kb = arrays.get("keyboard")
+    kb = None
+    if "keyboard" in npz.files and _array_header(npz, "keyboard") == ((3, 256), np.uint8):
+        kb = npz["keyboard"]
     if kb is None or kb.shape != (3, 256) or kb.dtype != np.uint8:
         raise bad("the keyboard array is missing or not uint8 [3, 256]")
     if frame < 1:
