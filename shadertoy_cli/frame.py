@@ -112,12 +112,22 @@ def check_number(name: str, value: float, *, minimum: float = 0.0,
     return v
 
 
+def count_text(n: float) -> str:
+    """A count for a message: every digit while it is short, else ``2e+297`` (or ``inf``)."""
+    return f"{n:.0f}" if math.isfinite(n) and abs(n) < 1e15 else f"{n:.3g}"
+
+
 def check_iframe(frame: float, what: str) -> int:
-    """An iFrame as the int it must be: refused (UsageError) beyond 32 bits."""
-    if not math.isfinite(frame) or abs(frame) > MAX_IFRAME:
-        raise UsageError(f"{what} gives iFrame {frame:.0f}, beyond what a GLSL int holds "
+    """An iFrame as the int it must be (``frame`` rounded: pass ``t * fps`` itself, which may
+    be infinite): refused (UsageError) beyond 32 bits."""
+    if not math.isfinite(frame) or abs(frame) > MAX_IFRAME + 0.5:
+        raise UsageError(f"{what} gives iFrame {count_text(frame)}, beyond what a GLSL int "
+                         f"holds ({MAX_IFRAME})")
+    n = round(frame)
+    if abs(n) > MAX_IFRAME:
+        raise UsageError(f"{what} gives iFrame {n}, beyond what a GLSL int holds "
                          f"({MAX_IFRAME})")
-    return int(frame)
+    return n
 
 
 def frame_count(duration: float, fps: float) -> int:

@@ -183,6 +183,20 @@ CASES = [
     bad("--time beyond int32 iFrame", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--time",
         "4e7", code=USAGE, first="Error: --time 4e+07 at 60 fps gives iFrame 2400000000, beyond "
                                  "what a GLSL int holds (2147483647)"),
+    bad("--time 1e308 (t x fps overflows)", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--time",
+        "1e308", code=USAGE, first="Error: --time 1e+308 at 60 fps gives iFrame inf, beyond what "
+                                   "a GLSL int holds (2147483647)"),
+    bad("--start 1e308 of a GIF", "render", "{t}/ok.glsl", "-o", "{t}/x.gif", "--start", "1e308",
+        "--frames", "2", code=USAGE,
+        first="Error: --start 1e+308 at 30 fps gives iFrame inf, beyond what a GLSL int holds "
+              "(2147483647)"),
+    bad("--time 1e308 at 0.001 fps: the iFrame said briefly", "render", "{t}/ok.glsl", "-o",
+        "{t}/x.png", "--time", "1e308", "--fps", "0.001", code=USAGE,
+        first="Error: --time 1e+308 at 0.001 fps gives iFrame 1e+305, beyond what a GLSL int "
+              "holds (2147483647)"),
+    bad("--duration 1e300 at 0.002 fps: the count said briefly", "render", "{t}/ok.glsl", "-o",
+        "{t}/x.gif", "--duration", "1e300", "--fps", "0.002", code=USAGE,
+        first="Error: 1e+300 s at 0.002 fps is 2e+297 frames; an animation has at most 100000"),
     bad("--date too late for iTime", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--date",
         "9999-12-31T23:59:59", "--time", "100", code=USAGE,
         first="Error: --date 9999-12-31T23:59:59 plus iTime 100 s is past the year 9999 (iDate "

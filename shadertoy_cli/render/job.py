@@ -20,7 +20,7 @@ from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
-                                 frame_count, frame_span, mouse_uniform, shard_bounds,
+                                 count_text, frame_count, frame_span, mouse_uniform, shard_bounds,
                                  single_frame, timeline)
 from shadertoy_cli.render import motion_blur, supersample, tiles
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_READ_TIMEOUT,
@@ -210,7 +210,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
             seconds = check_number("--duration", job.duration or float(
                 gif.get("duration", DEFAULT_DURATION)), open_min=True)
             if seconds * fps >= MAX_FRAMES + 0.5:
-                raise UsageError(f"{seconds:g} s at {fps:g} fps is {seconds * fps:.0f} frames; "
+                raise UsageError(f"{seconds:g} s at {fps:g} fps is {count_text(seconds * fps)} "
+                                 "frames; "
                                  f"an animation has at most {MAX_FRAMES}")
             count = frame_count(seconds, fps)
         if count > MAX_FRAMES:
@@ -220,7 +221,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
             frames = frame_span(first, stop, fps=fps, **extra)
         else:
             start = job.start or 0.0
-            check_iframe(round(start * fps) + count - 1, f"--start {start:g} at {fps:g} fps")
+            what = f"--start {start:g} at {fps:g} fps"
+            check_iframe(check_iframe(start * fps, what) + count - 1, what)
             frames = timeline(start=start, count=count, fps=fps, **extra)
         if job.shard is not None:
             k, n = job.shard
@@ -239,7 +241,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is None and job.frame is None:
             t = (chapter.still_time if chapter else None) or 0.0
         if t is not None:
-            check_iframe(round(t * fps), f"--time {t:g} at {fps:g} fps")
+            check_iframe(t * fps, f"--time {t:g} at {fps:g} fps")
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
     last = max(f.time for f in frames)
     date = job.date or DEFAULT_DATE
