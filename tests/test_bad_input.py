@@ -139,6 +139,14 @@ CASES = [
     bad("WAV of a million seconds", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration",
         "1e6", code=USAGE, first="Error: --duration must be a finite number more than 0 and "
                                  "at most 3600, got 1e+06"),
+    bad("WAV --start (ignored, exit 0, before)", "render", "{t}/sound", "-o", "{t}/x.wav",
+        "--start", "1e308", "--duration", "1", code=USAGE,
+        first="Error: a .wav output takes --duration (seconds of sound from 0 s), not --time/"
+              "--start/..."),
+    bad("video whose Sound pass track would run past an hour", "render", "{shaders}/sound", "-o",
+        "{t}/x.mp4", "--start", "30000", "--frames", "2", "--size", "8x8", code=USAGE,
+        first="Error: the video's sound track is its Sound pass drawn from 0 s to 30000.1 s, "
+              "over the 3600 s a Sound pass may give; add --no-audio, or --audio FILE"),
     bad("--motion-blur past the frame bound", "render", "{t}/ok.glsl", "-o", "{t}/x.gif",
         "--frames", "50000", "--fps", "50", "--motion-blur", "3", code=USAGE,
         first="Error: --motion-blur 3 draws 3 sub-frames for each of 50000 frames, 150000 in "

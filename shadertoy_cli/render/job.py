@@ -161,10 +161,11 @@ def resolve(job: RenderJob) -> ResolvedJob:
     _check_video_options(job, spec)
     if spec.kind == "wav":
         if (job.frames is not None or job.frame_range is not None or job.time is not None
+                or job.start is not None
                 or job.frame is not None or job.shard is not None or job.save_state
                 or job.resume_state or job.farmed):
-            raise UsageError("a .wav output takes --duration (seconds of sound), not "
-                             "--time/--frame/--frames/--shard/--save-state/--resume-state/"
+            raise UsageError("a .wav output takes --duration (seconds of sound from 0 s), not "
+                             "--time/--start/--frame/--frames/--shard/--save-state/--resume-state/"
                              "--cluster/--workers")
         if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
             raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
@@ -257,6 +258,13 @@ def resolve(job: RenderJob) -> ResolvedJob:
 
         video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
                            bitrate=job.bitrate, pix_fmt=job.pix_fmt)
+        if "Sound" in shader.passes and not job.no_audio and job.audio is None:
+            # the Sound pass is drawn from its sample 0 to the video's end, and held whole
+            end = (job.start or 0.0) + len(frames) / fps
+            if end > MAX_WAV_DURATION:
+                raise UsageError(f"the video's sound track is its Sound pass drawn from 0 s to "
+                                 f"{end:g} s, over the {MAX_WAV_DURATION:g} s a Sound pass may "
+                                 "give; add --no-audio, or --audio FILE")
     # buffers carry state: simulate every frame from 0 (or from a saved state) so feedback
     # reaches the site's state
     states, resume = _states(job, shader, size, fps, frames)
