@@ -66,6 +66,37 @@ def test_force_refuses_the_current_directory_holding_the_json(tmp_path, monkeypa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.json"]
 
 
+def test_import_into_the_empty_current_directory_fills_that_directory(tmp_path, monkeypatch):
+    """`mkdir s && cd s && shadertoy import ../s.json .`: the folder was renamed onto the
+    empty directory, so the shell was left in a deleted directory (`ls` showed nothing) and
+    the directory lost its own mode. Now the files are moved into it."""
+    here = tmp_path / "s"
+    here.mkdir()
+    os.chmod(here, 0o750)
+    ino = os.stat(here).st_ino
+    monkeypatch.chdir(here)
+    r = run("import", str(SOUND), ".")
+    assert r.exit_code == 0, r.output
+    assert os.stat(".").st_ino == ino and os.stat(here).st_ino == ino
+    assert sorted(os.listdir(".")) == ["image.glsl", "shadertoy.toml", "sound.glsl"]
+    assert stat.S_IMODE(os.stat(here).st_mode) == 0o750
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s"]  # no temporary folder left
+
+
+def test_force_refuses_a_folder_holding_the_json_it_imports(tmp_path):
+    """The JSON named like a pass file inside the folder --force replaces was deleted."""
+    folder = tmp_path / "o"
+    folder.mkdir()
+    (folder / "image.glsl").write_text("void mainImage(out vec4 c, in vec2 f) { c = vec4(1); }")
+    shutil.copy(SOUND, folder / "buffer_a.glsl")
+    before = snapshot(folder)
+    r = run("import", str(folder / "buffer_a.glsl"), str(folder), "--force")
+    assert (r.exit_code, r.output) == (1, (
+        f"{folder}: error: --force will not replace a folder holding {folder / 'buffer_a.glsl'}"
+        ", the JSON being imported; move it out first\n"))
+    assert snapshot(folder) == before
+
+
 def test_force_refuses_a_folder_holding_the_current_directory(tmp_path, monkeypatch):
     (tmp_path / "o" / "image.glsl").parent.mkdir()
     (tmp_path / "o" / "image.glsl").write_text("x")

@@ -20,6 +20,7 @@ typed:
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import errno
 import os
@@ -154,8 +155,9 @@ def _stray_media(media: Path, folder: Path, named: set[str]) -> str | None:
     return None
 
 
-def check_dest(dest: Path, force: bool) -> None:
-    """Refuse a destination that import must not write, before anything is read or written."""
+def check_dest(dest: Path, force: bool, source: str | os.PathLike[str] | None = None) -> None:
+    """Refuse a destination that import must not write, before anything is read or written
+    (``source``: the JSON file being imported, which ``--force`` must not delete)."""
     if os.path.islink(dest) or (dest.exists() and not dest.is_dir()):
         raise OutputError("exists and is not a directory", path=dest)
     if not dest.is_dir():
@@ -171,6 +173,10 @@ def check_dest(dest: Path, force: bool) -> None:
         if cwd == real or cwd.startswith(real.rstrip(os.sep) + os.sep):
             raise OutputError("--force will not replace the current directory or a folder "
                               "holding it", path=dest)
+        if source is not None and str(source) != "-" and reading.within(source, real) \
+                and os.path.realpath(source) != real:
+            raise OutputError(f"--force will not replace a folder holding {source}, the JSON "
+                              "being imported; move it out first", path=dest)
         stray = _stray(dest)
     except OSError as e:
         raise OutputError(f"cannot read the destination: {e.strerror or e}", path=dest) from None
@@ -201,8 +207,11 @@ def _exchange(a: Path, b: Path) -> bool:
 
 def _swap_in(tmp: Path, dest: Path) -> None:
     """``tmp`` becomes ``dest``; the old ``dest`` is deleted only once the new one is there."""
-    if not (dest.is_dir() and any(dest.iterdir())):
-        os.replace(tmp, dest)  # onto a missing or empty directory
+    if not dest.is_dir():
+        os.replace(tmp, dest)  # a new folder
+        return
+    if not any(dest.iterdir()):
+        _move_into(tmp, dest)  # an empty directory (maybe the current one) stays itself
         return
     if _exchange(tmp, dest):
         shutil.rmtree(tmp, ignore_errors=True)  # tmp now holds the old folder
@@ -218,14 +227,33 @@ def _swap_in(tmp: Path, dest: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
+def _move_into(tmp: Path, dest: Path) -> None:
+    """Move what ``tmp`` holds into the empty directory ``dest`` (renaming onto it would leave
+    a shell whose current directory it is in a deleted one, and lose its mode); what was
+    moved is moved back if one entry cannot be."""
+    moved: list[str] = []
+    try:
+        for name in sorted(os.listdir(tmp)):
+            if os.path.lexists(dest / name):  # it was empty a moment ago
+                raise OSError(errno.EEXIST, f"{dest / name} appeared meanwhile")
+            os.rename(tmp / name, dest / name)
+            moved.append(name)
+    except OSError:
+        for name in moved:
+            with contextlib.suppress(OSError):
+                os.rename(dest / name, tmp / name)
+        raise
+
+
 def write_folder(code: dict[str, str], manifest: ShaderManifest, dest: Path,
-                 copies: list[tuple[Path, str]], force: bool = False) -> Path:
+                 copies: list[tuple[Path, str]], force: bool = False,
+                 source: str | os.PathLike[str] | None = None) -> Path:
     """Write the folder into a temporary directory beside ``dest``, check that it loads, then
     swap it into place (replacing ``dest`` only with ``force``, and only a shader folder)."""
     from shadertoy_cli.shader import load_folder
 
     dest = Path(os.path.abspath(dest))
-    check_dest(dest, force)
+    check_dest(dest, force, source)
     try:
         dest.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(dest.name, ".tmp"), suffix=".tmp",

@@ -515,10 +515,10 @@ def resolve_media(site: SiteShader, media_dir: Path | None, origin: str
 
 
 def write_folder(site: SiteShader, dest: Path, copies: list[tuple[Path, str]],
-                 force: bool = False) -> Path:
+                 force: bool = False, source: str | os.PathLike[str] | None = None) -> Path:
     """The shader folder of ``site`` at ``dest`` (see :func:`.folder.write_folder`)."""
     man = ShaderManifest(channels=dict(site.channels), meta=dict(site.meta), order=site.order)
-    return site_folder.write_folder(site.code, man, dest, copies, force)
+    return site_folder.write_folder(site.code, man, dest, copies, force, source)
 
 
 def import_json(json_path: str | os.PathLike[str], dest: str | os.PathLike[str], *,
@@ -526,13 +526,13 @@ def import_json(json_path: str | os.PathLike[str], dest: str | os.PathLike[str],
                 shader_id: str | None = None) -> ImportResult:
     """``shadertoy import``: the site's JSON at ``json_path`` as a shader folder ``dest``."""
     origin = "<stdin>" if str(json_path) == "-" else str(json_path)
-    site_folder.check_dest(Path(dest), force)
+    site_folder.check_dest(Path(dest), force, json_path)
     site = parse_shader(select_shader(read_json(json_path), origin, shader_id), origin)
     mdir = Path(media_dir) if media_dir is not None else None
     if mdir is not None and not mdir.is_dir():
         raise InputError("--media must be a directory", path=mdir)
     copies = resolve_media(site, mdir, origin)
-    folder = write_folder(site, Path(dest), copies, force)
+    folder = write_folder(site, Path(dest), copies, force, json_path)
     return ImportResult(folder, tuple(format_message(n, origin, severity="note")
                                         for n in site.notes))
 
