@@ -233,6 +233,20 @@ CASES = [
     bad("a 256-byte name", "render", "{t}/ok.glsl", "-o", "{t}/" + "a" * 252 + ".png",
         first="{t}/" + "a" * 252 + ".png: error: cannot write: the file name is 256 bytes "
               "long; the file system allows at most 255"),
+    bad("-o under a 256-byte folder name", "render", "{t}/ok.glsl", "-o",
+        "{t}/" + "g" * 256 + "/x.png",
+        first="{t}/" + "g" * 256 + ": error: file name too long (a name in a path is at most "
+              "255 bytes, a path at most 4095)"),
+    bad("--save-state under a 256-byte folder name", "render", "{shaders}/game-of-life", "-o",
+        "{t}/x.png", "--size", "8x8", "--save-state", "{t}/" + "g" * 256 + "/s.state",
+        first="{t}/" + "g" * 256 + ": error: file name too long (a name in a path is at most "
+              "255 bytes, a path at most 4095)"),
+    bad("a shader of a 256-byte name", "render", "{t}/" + "g" * 256 + ".glsl", "-o", "{t}/x.png",
+        first="{t}/" + "g" * 256 + ".glsl: error: file name too long (a name in a path is at "
+              "most 255 bytes, a path at most 4095)"),
+    bad("import into a 256-byte folder name", "import", "{t}/s.json", "{t}/" + "g" * 256,
+        first="{t}/" + "g" * 256 + ": error: file name too long (a name in a path is at most "
+              "255 bytes, a path at most 4095)"),
     bad("-o onto the shader file", "render", "{t}/img.png", "-o", "{t}/img.png", code=USAGE,
         first="Error: -o {t}/img.png would overwrite {t}/img.png, which this render reads; "
               "choose another output"),

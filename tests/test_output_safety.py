@@ -560,3 +560,24 @@ def test_the_default_cap_refuses_a_16k_exr_and_names_a_tile_that_fits(gradient, 
         "over the 8 GiB cap ($SHADERTOY_MAX_OUTPUT_BYTES): --tile 4096x4096 draws it in "
         "pieces and streams its rows in about 3.5 GiB; or raise the cap"))
     assert listing(tmp_path) == ["g.glsl"]
+
+
+@pytest.mark.parametrize("args", [
+    ["render", "{shader}", "-o", "{tmp}/x.png", "--size", "4x4"],  # the list of files written
+    ["chapters"], ["render", "--help"], ["export", "{folder}", "-o", "-"],
+])
+def test_stdout_on_a_full_disk_is_one_line(shader, tmp_path, args):
+    """Found by the issue 12 audit: `-o - > /dev/full` was one line, but any other output to
+    stdout (the files a render wrote, `chapters`, `--help`, `export -o -`) on a full disk
+    was an OSError traceback."""
+    folder = tmp_path / "f"
+    folder.mkdir()
+    (folder / "image.glsl").write_text(Path(shader).read_text())
+    argv = [a.format(shader=shader, tmp=tmp_path, folder=folder) for a in args]
+    with open("/dev/full", "w") as full:
+        p = subprocess.run([sys.executable, "-m", "shadertoy_cli", *argv], stdout=full,
+                           stderr=subprocess.PIPE, text=True, timeout=120)
+    assert "Traceback" not in p.stderr, p.stderr
+    assert p.stderr.strip().splitlines()[-1] == (
+        "error: cannot write to standard output: No space left on device"), p.stderr
+    assert p.returncode == 1

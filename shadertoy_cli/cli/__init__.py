@@ -52,7 +52,17 @@ def cli() -> None:
 
 
 def main() -> None:
+    import sys
+
+    from shadertoy_cli.cli.base import quiet_stdout, stdout_failed
     from shadertoy_cli.cli.signals import exit_on_signals
 
     with exit_on_signals():
-        cli(prog_name="shadertoy")
+        try:
+            cli(prog_name="shadertoy")
+        except OSError as e:
+            if not stdout_failed(e):
+                raise
+            quiet_stdout()
+            click.echo(f"error: cannot write to standard output: {e.strerror or e}", err=True)
+            sys.exit(1)

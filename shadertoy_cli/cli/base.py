@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import datetime as dt
+import errno
 import math
+import os
+import sys
 from typing import Any, Callable
 
 import click
@@ -33,6 +36,36 @@ class Group(click.Group):
         except KeyboardInterrupt:
             click.echo("interrupted", err=True)
             ctx.exit(130)
+        except OSError as e:
+            if e.errno != errno.ENAMETOOLONG:
+                raise
+            # a path the user typed that no system call takes: wherever the core met it
+            click.echo(str(errors.InputError(
+                "file name too long (a name in a path is at most 255 bytes, a path at most "
+                "4095)", path=os.fsdecode(e.filename) if e.filename is not None else None)),
+                err=True)
+            ctx.exit(1)
+
+
+#: what writing to standard output fails with when its reader or its disk cannot take more
+STDOUT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EPIPE})
+
+
+def stdout_failed(e: OSError) -> bool:
+    """Whether ``e`` is standard output refusing more (``> /dev/full``, a closed pipe): an
+    error with no file name (a file the core writes is named in its errors) from a write."""
+    return e.errno in STDOUT_ERRNOS and e.filename is None
+
+
+def quiet_stdout() -> None:
+    """Point standard output at /dev/null, so that the interpreter's last flush of what could
+    not be written does not fail again at exit."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 # --- option types ---------------------------------------------------------------------------
