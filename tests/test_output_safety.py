@@ -564,7 +564,7 @@ def test_the_default_cap_refuses_a_16k_exr_and_names_a_tile_that_fits(gradient, 
 
 @pytest.mark.parametrize("args", [
     ["render", "{shader}", "-o", "{tmp}/x.png", "--size", "4x4"],  # the list of files written
-    ["chapters"], ["render", "--help"], ["export", "{folder}", "-o", "-"],
+    ["chapters"], ["render", "--help"], ["export", "{folder}", "-o", "{tmp}/s.json"],
 ])
 def test_stdout_on_a_full_disk_is_one_line(shader, tmp_path, args):
     """Found by the issue 12 audit: `-o - > /dev/full` was one line, but any other output to
@@ -576,7 +576,7 @@ def test_stdout_on_a_full_disk_is_one_line(shader, tmp_path, args):
     argv = [a.format(shader=shader, tmp=tmp_path, folder=folder) for a in args]
     with open("/dev/full", "w") as full:
         p = subprocess.run([sys.executable, "-m", "shadertoy_cli", *argv], stdout=full,
-                           stderr=subprocess.PIPE, text=True, timeout=120)
+                           stderr=subprocess.PIPE, text=True, timeout=120, cwd=tmp_path)
     assert "Traceback" not in p.stderr, p.stderr
     assert p.stderr.strip().splitlines()[-1] == (
         "error: cannot write to standard output: No space left on device"), p.stderr
