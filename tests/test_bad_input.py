@@ -27,6 +27,7 @@ import signal
 import stat
 import subprocess
 import sys
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -138,12 +139,33 @@ CASES = [
     bad("WAV of a million seconds", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration",
         "1e6", code=USAGE, first="Error: --duration must be a finite number more than 0 and "
                                  "at most 3600, got 1e+06"),
+    bad("WAV --start (ignored, exit 0, before)", "render", "{t}/sound", "-o", "{t}/x.wav",
+        "--start", "1e308", "--duration", "1", code=USAGE,
+        first="Error: a .wav output takes --duration (seconds of sound from 0 s), not --time/"
+              "--start/..."),
+    bad("video whose Sound pass track would run past an hour", "render", "{shaders}/sound", "-o",
+        "{t}/x.mp4", "--start", "30000", "--frames", "2", "--size", "8x8", code=USAGE,
+        first="Error: the video's sound track is its Sound pass drawn from 0 s to 30000.1 s, "
+              "over the 3600 s a Sound pass may give; add --no-audio, or --audio FILE"),
     bad("--motion-blur past the frame bound", "render", "{t}/ok.glsl", "-o", "{t}/x.gif",
         "--frames", "50000", "--fps", "50", "--motion-blur", "3", code=USAGE,
         first="Error: --motion-blur 3 draws 3 sub-frames for each of 50000 frames, 150000 in "
               "all; one render draws at most 100000 (give fewer frames or sub-frames)"),
     bad("WAV of no samples", "render", "{t}/sound", "-o", "{t}/x.wav", "--duration", "1e-9",
         code=USAGE, first="Error: --duration 1e-09 s is less than one sample at 44100 Hz"),
+    bad("--resume-state a FIFO", "render", "{shaders}/game-of-life", "-o", "{t}/x.png",
+        "--size", "8x8", "--resume-state", "{t}/fifo", isolate=True,
+        first="{t}/fifo: error: cannot read the state file: a FIFO (named pipe), not a regular "
+              "file"),
+    bad("--resume-state /dev/zero", "render", "{shaders}/game-of-life", "-o", "{t}/x.png",
+        "--size", "8x8", "--resume-state", "/dev/zero", isolate=True,
+        first="/dev/zero: error: cannot read the state file: a character device, not a regular "
+              "file"),
+    bad("--resume-state whose buffer claims 4 GiB (a zip bomb)", "render",
+        "{shaders}/game-of-life", "-o", "{t}/x.png", "--size", "8x8", "--resume-state",
+        "{t}/bomb.state", isolate=True,
+        first="{t}/bomb.state: error: not a usable simulation state: buffer_a is "
+              "float32[16384, 16384, 4], expected float32[8, 8, 4]"),
     bad("golden.toml that is /dev/zero", "golden", "check", "/dev/zero", code=USAGE,
         isolate=True, first="/dev/zero: error: cannot read: a character device, not a regular file"),
     # --- NaN, infinity, ranges (items 10, 11) --------------------------------------------------
@@ -169,6 +191,20 @@ CASES = [
     bad("--time beyond int32 iFrame", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--time",
         "4e7", code=USAGE, first="Error: --time 4e+07 at 60 fps gives iFrame 2400000000, beyond "
                                  "what a GLSL int holds (2147483647)"),
+    bad("--time 1e308 (t x fps overflows)", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--time",
+        "1e308", code=USAGE, first="Error: --time 1e+308 at 60 fps gives iFrame inf, beyond what "
+                                   "a GLSL int holds (2147483647)"),
+    bad("--start 1e308 of a GIF", "render", "{t}/ok.glsl", "-o", "{t}/x.gif", "--start", "1e308",
+        "--frames", "2", code=USAGE,
+        first="Error: --start 1e+308 at 30 fps gives iFrame inf, beyond what a GLSL int holds "
+              "(2147483647)"),
+    bad("--time 1e308 at 0.001 fps: the iFrame said briefly", "render", "{t}/ok.glsl", "-o",
+        "{t}/x.png", "--time", "1e308", "--fps", "0.001", code=USAGE,
+        first="Error: --time 1e+308 at 0.001 fps gives iFrame 1e+305, beyond what a GLSL int "
+              "holds (2147483647)"),
+    bad("--duration 1e300 at 0.002 fps: the count said briefly", "render", "{t}/ok.glsl", "-o",
+        "{t}/x.gif", "--duration", "1e300", "--fps", "0.002", code=USAGE,
+        first="Error: 1e+300 s at 0.002 fps is 2e+297 frames; an animation has at most 100000"),
     bad("--date too late for iTime", "render", "{t}/ok.glsl", "-o", "{t}/x.png", "--date",
         "9999-12-31T23:59:59", "--time", "100", code=USAGE,
         first="Error: --date 9999-12-31T23:59:59 plus iTime 100 s is past the year 9999 (iDate "
@@ -197,6 +233,20 @@ CASES = [
     bad("a 256-byte name", "render", "{t}/ok.glsl", "-o", "{t}/" + "a" * 252 + ".png",
         first="{t}/" + "a" * 252 + ".png: error: cannot write: the file name is 256 bytes "
               "long; the file system allows at most 255"),
+    bad("-o under a 256-byte folder name", "render", "{t}/ok.glsl", "-o",
+        "{t}/" + "g" * 256 + "/x.png",
+        first="{t}/" + "g" * 256 + ": error: file name too long (a name in a path is at most "
+              "255 bytes, a path at most 4095)"),
+    bad("--save-state under a 256-byte folder name", "render", "{shaders}/game-of-life", "-o",
+        "{t}/x.png", "--size", "8x8", "--save-state", "{t}/" + "g" * 256 + "/s.state",
+        first="{t}/" + "g" * 256 + ": error: file name too long (a name in a path is at most "
+              "255 bytes, a path at most 4095)"),
+    bad("a shader of a 256-byte name", "render", "{t}/" + "g" * 256 + ".glsl", "-o", "{t}/x.png",
+        first="{t}/" + "g" * 256 + ".glsl: error: file name too long (a name in a path is at "
+              "most 255 bytes, a path at most 4095)"),
+    bad("import into a 256-byte folder name", "import", "{t}/s.json", "{t}/" + "g" * 256,
+        first="{t}/" + "g" * 256 + ": error: file name too long (a name in a path is at most "
+              "255 bytes, a path at most 4095)"),
     bad("-o onto the shader file", "render", "{t}/img.png", "-o", "{t}/img.png", code=USAGE,
         first="Error: -o {t}/img.png would overwrite {t}/img.png, which this render reads; "
               "choose another output"),
@@ -285,8 +335,25 @@ def _setup(t: Path) -> None:
     (t / "script").mkdir()
     (t / "script" / "image.glsl").write_text(OK)
     (t / "script" / "shadertoy.toml").write_text("[script]\nmouse = 1.5\n")
+    _bomb_state(t / "bomb.state")
     (t / "null.png").symlink_to("/dev/null")
     (t / "dir.png").mkdir()
+
+
+def _bomb_state(path: Path) -> None:
+    """A state file of a few hundred bytes whose buffer_a announces 16384x16384 RGBA32F (4 GiB)
+    and holds nothing: read whole, it was allocated before its shape was checked."""
+    meta = {"format": "shadertoy-cli simulation state", "version": 1, "frame": 5, "width": 8,
+            "height": 8, "fps": 60.0, "cube_size": 1024, "zero_init": True,
+            "sources_sha256": "0" * 64, "buffers": {"Buffer A": "buffer_a"}}
+    with zipfile.ZipFile(path, "w") as z:
+        with z.open("meta.npy", "w") as f:
+            np.lib.format.write_array(f, np.frombuffer(json.dumps(meta).encode(), np.uint8))
+        with z.open("keyboard.npy", "w") as f:
+            np.lib.format.write_array(f, np.zeros((3, 256), np.uint8))
+        with z.open("buffer_a.npy", "w") as f:
+            np.lib.format.write_array_header_1_0(
+                f, {"descr": "<f4", "fortran_order": False, "shape": (16384, 16384, 4)})
 
 
 #: what an isolated case runs: the CLI, with a test's patch of a module constant applied

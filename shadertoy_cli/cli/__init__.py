@@ -61,11 +61,20 @@ def main() -> None:
     # 0.09 s with one (docs/bench.md, start-up). Set before anything imports numpy; a value
     # the user gave is kept.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    from shadertoy_cli.cli.base import quiet_stdout, stdout_failed
     from shadertoy_cli.cli.signals import exit_on_signals
 
     try:
         with exit_on_signals():
-            cli(prog_name="shadertoy")
+            try:
+                cli(prog_name="shadertoy")
+            except OSError as e:
+                if not stdout_failed(e):
+                    raise
+                quiet_stdout()
+                click.echo(f"error: cannot write to standard output: {e.strerror or e}",
+                           err=True)
+                sys.exit(1)
     except SystemExit as e:
         if e.code is None or isinstance(e.code, int):
             _exit_now(e.code or 0)

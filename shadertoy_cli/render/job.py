@@ -20,7 +20,7 @@ from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
-                                 frame_count, frame_span, mouse_uniform, shard_bounds,
+                                 count_text, frame_count, frame_span, mouse_uniform, shard_bounds,
                                  single_frame, timeline)
 from shadertoy_cli.render import motion_blur, supersample, tiles
 from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_READ_TIMEOUT,
@@ -161,10 +161,11 @@ def resolve(job: RenderJob) -> ResolvedJob:
     _check_video_options(job, spec)
     if spec.kind == "wav":
         if (job.frames is not None or job.frame_range is not None or job.time is not None
+                or job.start is not None
                 or job.frame is not None or job.shard is not None or job.save_state
                 or job.resume_state or job.farmed):
-            raise UsageError("a .wav output takes --duration (seconds of sound), not "
-                             "--time/--frame/--frames/--shard/--save-state/--resume-state/"
+            raise UsageError("a .wav output takes --duration (seconds of sound from 0 s), not "
+                             "--time/--start/--frame/--frames/--shard/--save-state/--resume-state/"
                              "--cluster/--workers")
         if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
             raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
@@ -210,7 +211,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
             seconds = check_number("--duration", job.duration or float(
                 gif.get("duration", DEFAULT_DURATION)), open_min=True)
             if seconds * fps >= MAX_FRAMES + 0.5:
-                raise UsageError(f"{seconds:g} s at {fps:g} fps is {seconds * fps:.0f} frames; "
+                raise UsageError(f"{seconds:g} s at {fps:g} fps is {count_text(seconds * fps)} "
+                                 "frames; "
                                  f"an animation has at most {MAX_FRAMES}")
             count = frame_count(seconds, fps)
         if count > MAX_FRAMES:
@@ -220,7 +222,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
             frames = frame_span(first, stop, fps=fps, **extra)
         else:
             start = job.start or 0.0
-            check_iframe(round(start * fps) + count - 1, f"--start {start:g} at {fps:g} fps")
+            what = f"--start {start:g} at {fps:g} fps"
+            check_iframe(check_iframe(start * fps, what) + count - 1, what)
             frames = timeline(start=start, count=count, fps=fps, **extra)
         if job.shard is not None:
             k, n = job.shard
@@ -239,7 +242,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is None and job.frame is None:
             t = (chapter.still_time if chapter else None) or 0.0
         if t is not None:
-            check_iframe(round(t * fps), f"--time {t:g} at {fps:g} fps")
+            check_iframe(t * fps, f"--time {t:g} at {fps:g} fps")
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
     last = max(f.time for f in frames)
     date = job.date or DEFAULT_DATE
@@ -255,6 +258,13 @@ def resolve(job: RenderJob) -> ResolvedJob:
 
         video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
                            bitrate=job.bitrate, pix_fmt=job.pix_fmt)
+        if "Sound" in shader.passes and not job.no_audio and job.audio is None:
+            # the Sound pass is drawn from its sample 0 to the video's end, and held whole
+            end = (job.start or 0.0) + len(frames) / fps
+            if end > MAX_WAV_DURATION:
+                raise UsageError(f"the video's sound track is its Sound pass drawn from 0 s to "
+                                 f"{end:g} s, over the {MAX_WAV_DURATION:g} s a Sound pass may "
+                                 "give; add --no-audio, or --audio FILE")
     # buffers carry state: simulate every frame from 0 (or from a saved state) so feedback
     # reaches the site's state
     states, resume = _states(job, shader, size, fps, frames)
