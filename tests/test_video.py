@@ -190,6 +190,21 @@ def test_mkv_is_ffv1_lossless_with_exact_timing_buffers_from_frame_0_and_flac_tr
     assert pcm.shape == (8820, 2) and np.array_equal(pcm, wav[4410:13230])
 
 
+@pytest.mark.parametrize("frames", [("--frames", "3:9"), ("--frames", "0:12", "--shard", "2/2")])
+def test_the_sound_pass_plays_from_the_first_global_frame_of_a_range_or_shard(
+        picture, tmp_path, frames):
+    """--frames A:B and --shard K/N start the video at frame A's iTime: its sound from there,
+    as --start does (it used to start the track at 0 s whatever the first frame)."""
+    out = tmp_path / "clip.mkv"
+    args = ("--size", SIZE, "--fps", "30") + frames
+    render_ok(picture, "-o", str(out), *args)
+    pcm, _ = decode_audio(out)
+    shard = "--shard" in frames
+    wav = wav_samples(tmp_path, picture, "0.4" if shard else "0.3")
+    first = 8820 if shard else 4410  # frame 6 or frame 3 at 30 fps, 44100 Hz
+    assert pcm.shape == (8820, 2) and np.array_equal(pcm, wav[first:first + 8820])
+
+
 def test_mov_is_prores_4444_with_pcm_and_exact_ntsc_timestamps(picture, tmp_path):
     out = tmp_path / "clip.mov"
     args = ("--size", SIZE, "--fps", "30000/1001", "--frames", "6")

@@ -3,7 +3,8 @@
 A track is int16 stereo samples at its own rate. The Sound pass gives exactly the samples
 ``-o x.wav`` writes (:mod:`shadertoy_cli.media.wav` decodes its blocks), from the sample that
 plays at the video's first frame: the site starts the sound with iTime, so a video from
-``--start T`` hears the sound from T on. An audio file is read the same way, from T on, as a
+``--start T`` (or ``--frames A:B``, or a ``--shard``, from the iTime of its first frame) hears
+the sound from T on. An audio file is read the same way, from T on, as a
 ``music`` channel would have played it; either is cut, or padded with silence, to the video's
 length.
 """

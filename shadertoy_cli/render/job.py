@@ -117,6 +117,9 @@ class ResolvedJob:
     #: the state the buffers start from (``--resume-state``), and every state given, by frame
     resume: SimState | None = None
     states: tuple[SimState, ...] = ()
+    #: iTime of the first frame output (before motion blur's sub-frames): where a video's sound
+    #: starts, whether the frames came from --start, --frames A:B or --shard
+    start: float = 0.0
 
     @property
     def outputs(self) -> list[FrameInputs]:
@@ -260,7 +263,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
                            bitrate=job.bitrate, pix_fmt=job.pix_fmt)
         if "Sound" in shader.passes and not job.no_audio and job.audio is None:
             # the Sound pass is drawn from its sample 0 to the video's end, and held whole
-            end = (job.start or 0.0) + len(frames) / fps
+            end = frames[0].time + len(frames) / fps
             if end > MAX_WAV_DURATION:
                 raise UsageError(f"the video's sound track is its Sound pass drawn from 0 s to "
                                  f"{end:g} s, over the {MAX_WAV_DURATION:g} s a Sound pass may "
@@ -278,7 +281,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
         run = FrameRun.listed(motion_blur.subframes(frames, job.motion_blur, job.shutter),
                               script=run.script)
-    return ResolvedJob(shader, spec, size, run, fps, video=video, resume=resume, states=states)
+    return ResolvedJob(shader, spec, size, run, fps, video=video, resume=resume, states=states,
+                       start=frames[0].time if frames else 0.0)
 
 
 def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
@@ -630,12 +634,13 @@ def _frame_writer(job: RenderJob, r: ResolvedJob,
 
 def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     """The video's audio: --audio FILE, else the Sound pass, as long as the video and from the
-    sample that plays at its first frame (drawn before the frames: one GL worker)."""
+    sample that plays at its first frame, the first frame's iTime (drawn before the frames: one
+    GL worker)."""
     from shadertoy_cli.media import soundtrack
 
     assert r.video is not None
     count = r.run.outputs // job.motion_blur
-    start = job.start or 0.0
+    start = r.start
     if job.no_audio:
         return None
     if job.audio is not None:
