@@ -232,6 +232,18 @@ def test_export_looks_like_the_sites_json(tmp_path):
     assert a["description"] == ""
 
 
+def test_export_to_stdout_is_the_json_itself_and_writes_no_file(tmp_path, monkeypatch):
+    run("import", str(FIXTURES / "multipass_api.json"), str(tmp_path / "a"), "--media",
+        str(MEDIA))
+    run("export", str(tmp_path / "a"), "-o", str(tmp_path / "a.json"))
+    monkeypatch.chdir(tmp_path)
+    r = run("export", "a", "-o", "-")
+    assert r.exit_code == 0, r.output
+    # the same JSON the file holds (the name comes from the folder, given relatively here)
+    assert json.loads(r.stdout) == json.loads((tmp_path / "a.json").read_text(encoding="utf-8"))
+    assert not (tmp_path / "-").exists()
+
+
 def test_export_cube_a_and_cubemap_folder(tmp_path):
     run("import", str(FIXTURES / "player_export.json"), str(tmp_path / "a"), "--media",
         str(MEDIA))

@@ -34,9 +34,13 @@ def import_cmd(json_file: str, folder: str, media_dir: str | None, force: bool,
 @click.command("export", context_settings=CONTEXT_SETTINGS)
 @click.argument("folder", metavar="DIR")
 @click.option("-o", "--output", required=True, metavar="SHADER.json",
-              help="The JSON file to write (in the shape of the site's API).")
+              help="The JSON file to write (in the shape of the site's API); - for standard "
+                   "output.")
 def export_cmd(folder: str, output: str) -> None:
     """Turn the shader folder DIR back into the site's JSON."""
-    from shadertoy_cli.site.json_io import export_folder
+    from shadertoy_cli.site.json_io import export_folder, export_json
 
+    if output == "-":  # the JSON itself on stdout, as `import -` reads it from stdin
+        click.echo(export_json(folder), nl=False)
+        return
     click.echo(str(export_folder(folder, output)))

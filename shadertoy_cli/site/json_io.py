@@ -601,21 +601,29 @@ def shader_to_json(shader: Shader, fallback_name: str = "") -> dict[str, Any]:
     return {"Shader": {"ver": "0.1", "info": info, "renderpass": passes}}
 
 
-def export_folder(folder: str | os.PathLike[str], output: str | os.PathLike[str]) -> Path:
-    """``shadertoy export``: the shader folder as the site's JSON, written atomically."""
-    from shadertoy_cli.media.output import atomic_path
-
+def export_json(folder: str | os.PathLike[str], output: str | os.PathLike[str] | None = None
+                ) -> str:
+    """The shader folder as the site's JSON text. ``output``: where it is to be written, refused
+    when that is a file of the folder itself."""
     f = Path(folder)
     if not f.is_dir():
         raise InputError("not a shader folder", path=f)
     shader = load_folder(f)
-    target = os.path.realpath(output)
-    clash = next((p for p in input_files(shader) if os.path.realpath(p) == target), None)
-    if clash is not None:
-        raise UsageError(f"-o {output} would overwrite {clash}, a file of the folder being "
-                         "exported; choose another output")
+    if output is not None:
+        target = os.path.realpath(output)
+        clash = next((p for p in input_files(shader) if os.path.realpath(p) == target), None)
+        if clash is not None:
+            raise UsageError(f"-o {output} would overwrite {clash}, a file of the folder being "
+                             "exported; choose another output")
     data = shader_to_json(shader, Path(os.path.abspath(f)).name)
-    text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+    return json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+
+
+def export_folder(folder: str | os.PathLike[str], output: str | os.PathLike[str]) -> Path:
+    """``shadertoy export``: the shader folder as the site's JSON, written atomically."""
+    from shadertoy_cli.media.output import atomic_path
+
+    text = export_json(folder, output)
     with atomic_path(output) as tmp:
         Path(tmp).write_text(text, encoding="utf-8")
     return Path(output)
