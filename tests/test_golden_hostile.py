@@ -174,3 +174,28 @@ def test_script_mouse_must_be_finite(tmp_path):
     assert (r.exit_code, r.output) == (1, f"{d / 'shadertoy.toml'}:2: error: [script] mouse "
                                           "event [0, nan, inf, True] is not [frame, x, y, "
                                           "down]\n")
+
+
+def test_update_does_not_write_through_a_reference_linked_outside_the_references(scene, tmp_path):
+    """A cloned repository's reference may be a symlink to any file of the user's: update
+    refuses to overwrite what lies outside the references folder, and writes through a link
+    that stays inside it."""
+    precious = tmp_path / "bashrc"
+    precious.write_text("export PATH=...\n")
+    ref = scene / "golden" / "sphere_t1.png"
+    ref.unlink()
+    ref.symlink_to(precious)
+    r = run("golden", "update", "sphere", "--only", "sphere", "--force")
+    assert r.exit_code == 1
+    assert r.stderr.splitlines()[0] == (
+        f"sphere/golden/sphere_t1.png: error: is a symlink to {precious}, outside the "
+        "references folder sphere/golden; golden update writes only inside it (remove the link "
+        "to make a new reference)")
+    assert precious.read_text() == "export PATH=...\n" and ref.is_symlink()
+    # a link inside the references folder is written through, as any output is
+    ref.unlink()
+    (scene / "golden" / "real.png").write_bytes(b"")
+    ref.symlink_to("real.png")
+    r = run("golden", "update", "sphere", "--only", "sphere", "--force")
+    assert r.exit_code == 0, r.output
+    assert ref.is_symlink() and (scene / "golden" / "real.png").read_bytes()[:4] == b"\x89PNG"

@@ -82,6 +82,20 @@ def renderer_name(gl: dict[str, str]) -> str:
     return f"{gl.get('GL_RENDERER', '?')}, {gl.get('GL_VERSION', '?')} ({gl.get('GL_VENDOR', '?')})"
 
 
+def _check_stays_inside(path: Path, folder: Path) -> None:
+    """An update writes through a reference that is a symlink (as every output does) only when
+    it leads to a file inside the references folder: a cloned repository whose
+    ``golden/x.png`` links to ``~/.bashrc`` must not have ``golden update`` overwrite it."""
+    if not path.is_symlink():
+        return
+    target = os.path.realpath(path)
+    inside = os.path.realpath(folder)
+    if os.path.commonpath([target, inside]) != inside:
+        raise OutputError(f"is a symlink to {target}, outside the references folder "
+                          f"{folder}; golden update writes only inside it (remove the link to "
+                          "make a new reference)", path=path)
+
+
 def write_reference(case: Case, frame: FrameSpec, arr: np.ndarray, gl: dict[str, str]) -> Path:
     """Write one reference and its sidecar, each atomically (never half-written)."""
     ref = case.reference(frame)
@@ -90,6 +104,8 @@ def write_reference(case: Case, frame: FrameSpec, arr: np.ndarray, gl: dict[str,
     except OSError as e:
         raise OutputError(f"cannot create the references folder: {e.strerror or e}",
                           path=ref.parent) from None
+    for path in (ref, sidecar_path(ref)):
+        _check_stays_inside(path, ref.parent)
     output.write_still(ref, arr)
     inputs = frame.inputs(case.mouse)
     meta = {
