@@ -202,11 +202,12 @@ def test_a_state_every_n_frames_gives_the_segment_states_of_one_run(shader, tmp_
 
 def test_states_are_taken_at_multiples_of_n_and_at_the_end(tmp_path):
     from shadertoy_cli.render.checkpoints import state_frames
+    from shadertoy_cli.render.plan import FrameRun
 
-    assert state_frames(frame_span(0, 12, fps=60.0), 4) == [4, 8, 12]
-    assert state_frames(frame_span(0, 10, fps=60.0), 4) == [4, 8, 10]
-    assert state_frames(frame_span(5, 9, fps=60.0), 4) == [8, 9]
-    assert state_frames(frame_span(0, 3, fps=60.0), 1) == [1, 2, 3]
+    assert state_frames(FrameRun.listed(frame_span(0, 12, fps=60.0)), 4) == [4, 8, 12]
+    assert state_frames(FrameRun.listed(frame_span(0, 10, fps=60.0)), 4) == [4, 8, 10]
+    assert state_frames(FrameRun.listed(frame_span(5, 9, fps=60.0)), 4) == [8, 9]
+    assert state_frames(FrameRun.listed(frame_span(0, 3, fps=60.0)), 1) == [1, 2, 3]
     # a still of frame 10 simulates frames 0-10: the states along the way, then the end
     r = run("render", LIFE, "-o", tmp_path / "x.png", "--size", "16x9", "--frame", 10,
             "--state-every", 4, "--save-state", tmp_path / "s%03d.npz")

@@ -17,8 +17,8 @@ from typing import Callable, Iterator, Sequence
 import numpy as np
 
 from shadertoy_cli.errors import UsageError
-from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.media import files, output
+from shadertoy_cli.render.plan import FrameRun
 from shadertoy_cli.render.state import SimState, save_state
 
 
@@ -48,11 +48,13 @@ def check_options(every: int | None, pattern: str | None, *, farmed: bool,
                          "without --cluster/--workers, then render the segments from them")
 
 
-def state_frames(frames: Sequence[FrameInputs], every: int) -> list[int]:
+def state_frames(run: FrameRun, every: int) -> list[int]:
     """The frames a state is written at (the frame it continues at): every multiple of
     ``every`` after the first frame drawn (the simulation's start: frame 0 or the resumed
     state's) up to the end, and the end itself, as ``--save-state`` alone writes it."""
-    first, end = frames[0].frame, frames[-1].frame + 1
+    start, last = run.first(), run.last()
+    assert start is not None and last is not None
+    first, end = start.frame, last.frame + 1
     at = list(range((first // every + 1) * every, end + 1, every))
     if not at or at[-1] != end:
         at.append(end)
@@ -65,22 +67,22 @@ def check_writable(pattern: str, at: Sequence[int]) -> None:
     files.check_name(output.sequence_path(pattern, at[-1]))
 
 
-def render_with_states(render: Callable[..., Iterator[np.ndarray]], frames: Sequence[FrameInputs],
-                       emit: Sequence[bool], pattern: str, every: int,
-                       resume: SimState | None, written: list[str]) -> Iterator[np.ndarray]:
-    """The emitted frames of ``frames``, drawn by ``render`` (``iter_frames`` with the job's
+def render_with_states(render: Callable[..., Iterator[np.ndarray]], run: FrameRun,
+                       pattern: str, every: int, resume: SimState | None,
+                       written: list[str]) -> Iterator[np.ndarray]:
+    """The frames ``run`` sends back, drawn by ``render`` (``iter_frames`` with the job's
     shader, size and options bound) a segment at a time; after each segment its end state is
     written to ``pattern`` numbered by the frame it continues at, and the path appended to
     ``written``."""
-    frames, emit = list(frames), list(emit)
-    # a simulation draws every frame from its start (render.plan.plan_frames)
-    assert all(b.frame == a.frame + 1 for a, b in zip(frames, frames[1:]))
+    # a simulation draws every frame from its start (render.plan.plan_run: a history's span)
+    assert run.span is not None
+    first = run.span[0]
     state = resume
     lo = 0
-    for frame in state_frames(frames, every):
-        hi = frame - frames[0].frame  # frames are consecutive from frames[0]
+    for frame in state_frames(run, every):
+        hi = frame - first  # the frames drawn are consecutive from the span's first
         final: list[SimState] = []
-        yield from render(frames[lo:hi], emit=emit[lo:hi], resume=state, final_state=final)
+        yield from render(run.part(lo, hi), resume=state, final_state=final)
         state = final[0]
         assert state.frame == frame, (state.frame, frame)
         path = output.sequence_path(pattern, frame)

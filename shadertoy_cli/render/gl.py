@@ -24,8 +24,8 @@ from shadertoy_cli.errors import CompileError, Diagnostic, GLUnavailable, InputE
 from shadertoy_cli.frame import FrameInputs
 from shadertoy_cli.passes import (BUFFER_PASSES, CUBE_A, CUBE_SIZE, SOUND_BLOCK, ChannelInput,
                                   InputKind, Pass, PassKind, sound_input_problem)
-from shadertoy_cli.render.channels import (detach, load_texture, make_sampler, texture_key,
-                                           unbound_texture)
+from shadertoy_cli.render.channels import (detach, load_texture, make_sampler, read_key,
+                                           site_samplers, texture_key, unbound_texture)
 from shadertoy_cli.shader import Shader
 from shadertoy_cli.source import (FRAG_OFFSET_UNIFORM, VERTEX_SHADER, Assembled, assemble,
                                   check_entry_point)
@@ -276,8 +276,11 @@ class Renderer(GLOwner):
 
     def __init__(self, shader: Shader, size: tuple[int, int], *, float_output: bool = False,
                  zero_init: bool = True, ctx: Any = None, cube_size: int = CUBE_SIZE,
-                 stand_in: str | None = None, region: tuple[int, int, int, int] | None = None):
-        """``region`` (x, y, w, h; y down from the top) draws only that part of the Image pass
+                 stand_in: str | None = None, region: tuple[int, int, int, int] | None = None,
+                 media: dict[str, Any] | None = None):
+        """``media`` holds the file inputs already read (:func:`channels.read_input
+        <shadertoy_cli.render.channels.read_input>`, by ``read_key``; the rest are read here).
+        ``region`` (x, y, w, h; y down from the top) draws only that part of the Image pass
         of a ``size`` image, as a tile: ``fragCoord`` and ``iResolution`` stay those of the whole
         image (buffers, if any, are drawn whole), and :meth:`read` returns the region alone."""
         self.shader = shader
@@ -288,6 +291,7 @@ class Renderer(GLOwner):
         self.zero_init = zero_init
         self.cube_size = cube_size
         self.stand_in = stand_in
+        self.media = media or {}
         super().__init__(ctx)
         try:
             self._build()
@@ -305,6 +309,7 @@ class Renderer(GLOwner):
         self.nothing = self._keep(self.ctx.buffer(np.zeros(6, "f4").tobytes()))
         self._samplers: dict[tuple, Any] = {}
         self._textures: dict[str, tuple[Any, tuple[float, float, float]]] = {}
+        self._mipmapped: set[str] = set()
         self.targets: dict[str, _Target] = {}
         self.passes: list[_PassGL] = []
         drawn = [p for p in self.shader.in_render_order() if p.kind is not PassKind.SOUND]
@@ -336,10 +341,14 @@ class Renderer(GLOwner):
         dtype = "f4" if self.float_output else "f1"
         self.color = self._keep(self.ctx.texture(self.out_size, 4, dtype=dtype))
         self.fbo = self._keep(self.ctx.framebuffer(color_attachments=[self.color]))
+        # a buffer's or Cube A's filter and wrap as the site's player leaves them on its textures
+        buffer_samplers = site_samplers(self.shader)
         for pg in self.passes:
             for i, ch in enumerate(pg.pass_.channels):
                 if ch is None:
                     continue
+                if (pg.pass_.name, i) in buffer_samplers:
+                    ch = ChannelInput(ch.kind, ch.source, buffer_samplers[(pg.pass_.name, i)])
                 if ch.kind in (InputKind.BUFFER, InputKind.CUBEMAP) and ch.source in BUFFER_PASSES:
                     if ch.source not in self.targets:
                         raise InputError(f"iChannel{i} reads {ch.source}, but the shader has "
@@ -408,8 +417,16 @@ class Renderer(GLOwner):
     def _load_texture(self, ch: ChannelInput) -> None:
         key = texture_key(ch)
         if key not in self._textures:
-            tex, res = load_texture(self.ctx, ch)
+            tex, res = load_texture(self.ctx, ch, self.media.get(read_key(ch)))
             self._textures[key] = (self._keep(tex), res)
+            if ch.sampler.filter == "mipmap":
+                self._mipmapped.add(key)
+        elif ch.sampler.filter == "mipmap" and key not in self._mipmapped:
+            # one file on two channels shares a texture: the site gives each input a texture
+            # of its own, built with its own mipmaps; a mipmap reader after a non-mipmap one
+            # read an incomplete texture, (0, 0, 0, 1)
+            self._textures[key][0].build_mipmaps()
+            self._mipmapped.add(key)
 
     def _sampler(self, s: Any, cube_or_3d: bool) -> Any:
         key = (s.filter, s.wrap, cube_or_3d)
@@ -430,7 +447,10 @@ class Renderer(GLOwner):
             elif ch.kind is InputKind.KEYBOARD:
                 self.keyboard.write(inputs.keyboard)
                 tex = self.keyboard
-                res[i] = (256.0, 3.0, 1.0)
+                # Cube A's uniforms come from effect.js SetUniforms, whose keyboard branch only
+                # binds the texture (``texID[i] = keyboard.mTexture;``): its resolution stays 0
+                cube = pg.pass_.kind is PassKind.CUBEMAP
+                res[i] = (0.0, 0.0, 0.0) if cube else (256.0, 3.0, 1.0)
             else:
                 tex, res[i] = self._textures[texture_key(ch)]
             tex.use(location=i)
@@ -574,8 +594,9 @@ class SoundRenderer(GLOwner):
     """The Sound pass: ``mainSound`` drawn into 512x512 RGBA8 blocks exactly as the site does,
     each texel one stereo sample packed as 16 bits per channel (low byte, high byte)."""
 
-    def __init__(self, shader: Shader, *, ctx: Any = None):
+    def __init__(self, shader: Shader, *, ctx: Any = None, media: dict[str, Any] | None = None):
         super().__init__(ctx)
+        media = media or {}
         try:
             sound = shader.passes.get("Sound")
             if sound is None:
@@ -601,7 +622,7 @@ class SoundRenderer(GLOwner):
             for i, ch in enumerate(sound.channels):
                 if ch is None:
                     continue
-                tex, res[i] = load_texture(self.ctx, ch)
+                tex, res[i] = load_texture(self.ctx, ch, media.get(read_key(ch)))
                 smp = make_sampler(self.ctx, ch.sampler, False)
                 self.bindings.append((i, self._keep(tex), self._keep(smp)))
             self.resolutions = tuple(res)

@@ -11,7 +11,7 @@ import functools
 import os
 import re
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, BinaryIO, Callable, Iterable, Iterator
+from typing import TYPE_CHECKING, Any, BinaryIO, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -21,14 +21,17 @@ from shadertoy_cli.media import wav as sound
 from shadertoy_cli.errors import InputError, OutputError, ShadertoyError, UsageError
 from shadertoy_cli.frame import (DEFAULT_DATE, DEFAULT_FPS, MAX_FPS, MAX_FRAMES, MAX_IFRAME,
                                  MIN_FPS, SAMPLE_RATE, FrameInputs, check_iframe, check_number,
-                                 frame_count, frame_span, mouse_uniform, shard_bounds,
+                                 count_text, frame_count, frame_span, mouse_uniform, shard_bounds,
                                  single_frame, timeline)
 from shadertoy_cli.render import checkpoints, motion_blur, supersample, tiles
-from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_TIMEOUT, MAX_SIZE,
-                                      iter_frames, render_sound_blocks)
+from shadertoy_cli.render.api import (DEFAULT_COMPILE_TIMEOUT, DEFAULT_READ_TIMEOUT,
+                                      DEFAULT_TIMEOUT, MAX_SIZE, iter_frames,
+                                      render_sound_blocks)
+from shadertoy_cli.render.limits import (MAX_OUTPUT_ENV, approx_bytes, max_output_bytes,
+                                         output_memory)
 from shadertoy_cli.render.limits import (MAX_GIF_FPS, MAX_TIMEOUT, MAX_WAV_DURATION,
                                          MIN_GIF_FPS, MIN_GIF_FPS_SHOWN)
-from shadertoy_cli.render.plan import check_history, needs_history, plan_frames
+from shadertoy_cli.render.plan import FrameRun, check_history, needs_history, plan_run
 from shadertoy_cli.render.state import (SimState, check_resumable, load_state, no_state_error,
                                         save_state)
 from shadertoy_cli.shader import Shader, input_files, load_shader
@@ -63,6 +66,8 @@ class RenderJob:
     date: dt.datetime | None = None
     timeout: float = DEFAULT_TIMEOUT
     compile_timeout: float = DEFAULT_COMPILE_TIMEOUT
+    #: seconds the GL worker may take to read and decode each media file
+    read_timeout: float = DEFAULT_READ_TIMEOUT
     zero_init: bool = True
     #: an image bound in place of inputs that cannot exist offline (webcam, video, ...)
     stand_in: str | None = None
@@ -107,20 +112,23 @@ class ResolvedJob:
     shader: Shader
     spec: output.OutputSpec
     size: tuple[int, int]
-    #: every frame to draw (with history for buffers), and which of them are output
-    frames: list[FrameInputs]
-    emit: list[bool]
+    #: every frame to draw (with history for buffers) and which of them are output, held
+    #: compactly: a history of any length is its span and the frames asked for
+    run: FrameRun
     fps: float
     duration: float = 0.0  # audio only
     video: VideoPlan | None = None
     #: the state the buffers start from (``--resume-state``), and every state given, by frame
     resume: SimState | None = None
     states: tuple[SimState, ...] = ()
+    #: iTime of the first frame output (before motion blur's sub-frames): where a video's sound
+    #: starts, whether the frames came from --start, --frames A:B or --shard
+    start: float = 0.0
 
     @property
     def outputs(self) -> list[FrameInputs]:
-        """The frames that are output, in order (``frames`` less those drawn for history)."""
-        return [f for f, e in zip(self.frames, self.emit) if e]
+        """The frames that are output, in order (those drawn less those drawn for history)."""
+        return list(self.run.sent)
 
 
 def _check_options(job: RenderJob) -> None:
@@ -132,7 +140,8 @@ def _check_options(job: RenderJob) -> None:
             ("--duration", job.duration, {"open_min": True}),
             ("--timeout", job.timeout, {"open_min": True, "maximum": MAX_TIMEOUT}),
             ("--compile-timeout", job.compile_timeout, {"open_min": True,
-                                                        "maximum": MAX_TIMEOUT})):
+                                                        "maximum": MAX_TIMEOUT}),
+            ("--read-timeout", job.read_timeout, {"open_min": True, "maximum": MAX_TIMEOUT})):
         if value is not None:
             check_number(name, value, **kw)
     if job.frame is not None and not 0 <= job.frame <= MAX_IFRAME:
@@ -159,10 +168,11 @@ def resolve(job: RenderJob) -> ResolvedJob:
     _check_video_options(job, spec)
     if spec.kind == "wav":
         if (job.frames is not None or job.frame_range is not None or job.time is not None
+                or job.start is not None
                 or job.frame is not None or job.shard is not None or job.save_state
                 or job.state_every is not None or job.resume_state or job.farmed):
-            raise UsageError("a .wav output takes --duration (seconds of sound), not "
-                             "--time/--frame/--frames/--shard/--save-state/--resume-state/"
+            raise UsageError("a .wav output takes --duration (seconds of sound from 0 s), not "
+                             "--time/--start/--frame/--frames/--shard/--save-state/--resume-state/"
                              "--cluster/--workers")
         if job.ssaa != 1 or job.tile is not None or job.motion_blur != 1:
             raise UsageError("--ssaa, --tile and --motion-blur are for pictures, not .wav")
@@ -174,7 +184,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if sound.blocks_for(duration)[1] < 1:
             raise UsageError(f"--duration {duration:g} s is less than one sample at "
                              f"{SAMPLE_RATE} Hz")
-        return ResolvedJob(shader, spec, (0, 0), [], [], 0.0, duration)
+        return ResolvedJob(shader, spec, (0, 0), FrameRun(()), 0.0, duration)
     if "Image" not in shader.passes:
         raise InputError("has no Image pass (image.glsl), so there is no picture to write; "
                          "render its Sound pass to a .wav", path=shader.path)
@@ -208,7 +218,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
             seconds = check_number("--duration", job.duration or float(
                 gif.get("duration", DEFAULT_DURATION)), open_min=True)
             if seconds * fps >= MAX_FRAMES + 0.5:
-                raise UsageError(f"{seconds:g} s at {fps:g} fps is {seconds * fps:.0f} frames; "
+                raise UsageError(f"{seconds:g} s at {fps:g} fps is {count_text(seconds * fps)} "
+                                 "frames; "
                                  f"an animation has at most {MAX_FRAMES}")
             count = frame_count(seconds, fps)
         if count > MAX_FRAMES:
@@ -218,7 +229,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
             frames = frame_span(first, stop, fps=fps, **extra)
         else:
             start = job.start or 0.0
-            check_iframe(round(start * fps) + count - 1, f"--start {start:g} at {fps:g} fps")
+            what = f"--start {start:g} at {fps:g} fps"
+            check_iframe(check_iframe(start * fps, what) + count - 1, what)
             frames = timeline(start=start, count=count, fps=fps, **extra)
         if job.shard is not None:
             k, n = job.shard
@@ -237,7 +249,7 @@ def resolve(job: RenderJob) -> ResolvedJob:
         if t is None and job.frame is None:
             t = (chapter.still_time if chapter else None) or 0.0
         if t is not None:
-            check_iframe(round(t * fps), f"--time {t:g} at {fps:g} fps")
+            check_iframe(t * fps, f"--time {t:g} at {fps:g} fps")
         frames = [single_frame(time=t, frame=job.frame, fps=fps, **extra)]
     last = max(f.time for f in frames)
     date = job.date or DEFAULT_DATE
@@ -253,16 +265,28 @@ def resolve(job: RenderJob) -> ResolvedJob:
 
         video = plan_video(spec.ext, size, fps, codec=job.codec, crf=job.crf,
                            bitrate=job.bitrate, pix_fmt=job.pix_fmt)
+        if "Sound" in shader.passes and not job.no_audio and job.audio is None:
+            # the Sound pass is drawn from its sample 0 to the video's end, and held whole
+            end = frames[0].time + len(frames) / fps
+            if end > MAX_WAV_DURATION:
+                raise UsageError(f"the video's sound track is its Sound pass drawn from 0 s to "
+                                 f"{end:g} s, over the {MAX_WAV_DURATION:g} s a Sound pass may "
+                                 "give; add --no-audio, or --audio FILE")
     # buffers carry state: simulate every frame from 0 (or from a saved state) so feedback
     # reaches the site's state
     states, resume = _states(job, shader, size, fps, frames)
     check_history(shader, frames, needs_history(shader), resume.frame if resume else 0)
-    frames, emit = plan_frames(shader, frames, resume.frame if resume else 0)
+    run = plan_run(shader, frames, resume.frame if resume else 0)
+    if job.motion_blur > 1 and len(run) * job.motion_blur > MAX_FRAMES:
+        raise UsageError(f"--motion-blur {job.motion_blur} draws {job.motion_blur} sub-frames "
+                         f"for each of {len(run)} frames, {len(run) * job.motion_blur} in all; "
+                         f"one render draws at most {MAX_FRAMES} (give fewer frames or "
+                         "sub-frames)")
     if job.motion_blur > 1:  # Image-only (checked): each frame becomes its sub-frames
-        frames = motion_blur.subframes(frames, job.motion_blur, job.shutter)
-        emit = [True] * len(frames)
-    return ResolvedJob(shader, spec, size, frames, emit, fps, video=video, resume=resume,
-                       states=states)
+        run = FrameRun.listed(motion_blur.subframes(frames, job.motion_blur, job.shutter),
+                              script=run.script)
+    return ResolvedJob(shader, spec, size, run, fps, video=video, resume=resume, states=states,
+                       start=frames[0].time if frames else 0.0)
 
 
 def _check_video_options(job: RenderJob, spec: output.OutputSpec) -> None:
@@ -321,12 +345,13 @@ def _states(job: RenderJob, shader: Shader, size: tuple[int, int], fps: float,
 
 def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
     """Refuse an output that would overwrite one of the render's own inputs (``-o s.png``
-    where s.png is the shader, a texture it reads, or the --stand-in image)."""
+    where s.png is the shader, a texture it reads, or the --stand-in image), also where the
+    output reaches it through a symlink (outputs are written through links); and a
+    --save-state file that is one of them, or the output itself."""
     spec = r.spec
-    if spec.kind == "stdout":
-        return
     inputs = input_files(r.shader) + ([job.stand_in] if job.stand_in else [])
     real = {os.path.realpath(p): p for p in inputs if os.path.exists(p)}
+    outputs: list[tuple[str, str]] = []  # (the name given, the file writing it replaces)
     if spec.kind == "sequence":
         head, name = os.path.split(spec.target)
         folder = os.path.realpath(head or ".")
@@ -335,11 +360,80 @@ def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
                      re.escape(x.replace("\0", "%")) for x in parts)
         clash = next((p for rp, p in real.items() if os.path.dirname(rp) == folder
                       and re.fullmatch(rx, os.path.basename(rp))), None)
-    else:
-        clash = real.get(os.path.realpath(spec.target))
-    if clash is not None:
-        raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render reads; "
-                         "choose another output")
+        if clash is None:  # a frame's name that is a symlink to an input
+            for entry in _scandir(folder):
+                if entry.is_symlink() and re.fullmatch(rx, entry.name):
+                    clash = real.get(os.path.realpath(entry.path))
+                    if clash is not None:
+                        break
+        if clash is not None:
+            raise UsageError(f"-o {spec.target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    elif spec.kind != "stdout":
+        outputs.append(("-o", spec.target))
+    if job.save_state:
+        outputs.append(("--save-state", job.save_state))
+    for option, target in outputs:
+        clash = real.get(os.path.realpath(target))
+        if clash is not None:
+            raise UsageError(f"{option} {target} would overwrite {clash}, which this render "
+                             "reads; choose another output")
+    if len(outputs) == 2 and os.path.realpath(outputs[0][1]) == os.path.realpath(outputs[1][1]):
+        raise UsageError(f"-o {spec.target} and --save-state {job.save_state} are the same "
+                         "file; choose another for one of them")
+
+
+#: square tiles tried, largest first, when a still is over the memory cap
+_TILES_TRIED = (4096, 2048, 1024, 512, 256)
+
+
+def _check_output_memory(job: RenderJob, r: ResolvedJob) -> None:
+    """Refuse, before anything is drawn, an output that would need more memory than
+    :func:`~shadertoy_cli.render.limits.max_output_bytes` (UsageError, exit 2); for a still,
+    name the largest --tile that fits."""
+    spec = r.spec
+    if spec.kind == "wav":  # sound blocks: bounded by the WAV's own duration limit
+        return
+    cap = max_output_bytes()
+    (w, h), n = r.size, job.ssaa
+    m = supersample.margin(n, job.ssaa_filter)
+
+    def need(tile: tuple[int, int] | None) -> int:
+        drawn = None if tile is None else (min(tile[0] * n + 2 * m, w * n),
+                                           min(tile[1] * n + 2 * m, h * n))
+        return output_memory(spec.kind, spec.wants_float, r.size, ssaa=n,
+                             motion_blur=job.motion_blur, drawn=drawn)
+
+    needed = need(job.tile)
+    if needed <= cap:
+        return
+    what = {"still": "still", "stdout": "stream", "sequence": "sequence", "gif": "GIF",
+            "video": "video"}.get(spec.kind, "output")
+    ext = f"{spec.ext} " if spec.ext and spec.kind in ("still", "sequence") else ""
+    quality = "".join(f" at {o} {v}" for o, v in (("--ssaa", n), ("--motion-blur",
+                      job.motion_blur)) if v > 1)
+    tiled = f" in {job.tile[0]}x{job.tile[1]} tiles" if job.tile else ""
+    message = (f"this {w}x{h} {ext}{what}{quality}{tiled} needs about {approx_bytes(needed)} of "
+               f"memory to draw and write, over the {approx_bytes(cap)} cap "
+               f"(${MAX_OUTPUT_ENV})")
+    if spec.kind == "still":
+        fits = [t for t in _TILES_TRIED if t < max(w, h) and t * n + 2 * m <= MAX_SIZE
+                and (job.tile is None or t * t < job.tile[0] * job.tile[1])
+                and need((t, t)) <= cap]
+        if fits:
+            t = fits[0]
+            raise UsageError(f"{message}: --tile {t}x{t} draws it in pieces and streams its "
+                             f"rows in about {approx_bytes(need((t, t)))}; or raise the cap")
+        raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+    raise UsageError(f"{message}: make it smaller (--size) or raise the cap")
+
+
+def _scandir(folder: str) -> list[os.DirEntry[str]]:
+    try:
+        with os.scandir(folder) as it:
+            return list(it)
+    except OSError:
+        return []
 
 
 def _stdout_write(stdout: BinaryIO, data: bytes | memoryview) -> None:
@@ -399,13 +493,16 @@ def run_render(job: RenderJob, *, progress: Callable[[int, int], None] | None = 
     output.check_target(spec, last_index=max(last, 0))
     if job.save_state and job.state_every:
         checkpoints.check_writable(job.save_state,
-                                   checkpoints.state_frames(r.frames, job.state_every))
+                                   checkpoints.state_frames(r.run, job.state_every))
     elif job.save_state:
         output.check_writable(job.save_state)
     _check_not_an_input(job, r)
+    _check_output_memory(job, r)
     for given, what in ((job.stand_in, "the --stand-in image"), (job.audio, "the --audio file")):
         if given is not None:
             reading.stat_regular(given, what)
+    if not job.farmed:  # while the GL worker makes its context (warm_up)
+        output.import_encoder(spec)
     if spec.kind == "stdout":
         return _render(job, r, progress, stdout, note)
     made = output.make_folders(spec.target)  # the lock sits beside the output
@@ -422,26 +519,36 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
     if spec.kind == "wav":
         nblocks, samples = sound.blocks_for(r.duration)
         sound.write_wav(spec.target, render_sound_blocks(r.shader, nblocks, timeout=job.timeout,
-                                            compile_timeout=job.compile_timeout),
+                                            compile_timeout=job.compile_timeout,
+                                            read_timeout=job.read_timeout),
                         samples)
         return [spec.target]
     render_kw: dict[str, Any] = dict(zero_init=job.zero_init, timeout=job.timeout,
-                                     compile_timeout=job.compile_timeout, stand_in=job.stand_in)
+                                     compile_timeout=job.compile_timeout,
+                                     read_timeout=job.read_timeout, stand_in=job.stand_in)
+    final: list[SimState] | None = [] if job.save_state else None
     if job.tile is not None:
         from shadertoy_cli.media.scanlines import BandWriter
 
         with BandWriter(spec.target, *r.size) as band_writer:
-            tiles.render_tiled(r.shader, r.size, r.frames, r.emit, band_writer.write,
-                               tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
-                               float_output=spec.wants_float, progress=progress, **render_kw)
-        return [spec.target]
-    final: list[SimState] | None = [] if job.save_state else None
+            if job.farmed:  # a task per tile, gathered in order
+                from shadertoy_cli.farm.gather import farm_tiles
+
+                bands = tiles.plan_tiles(r.size, job.tile, job.ssaa, job.ssaa_filter)
+                pieces = farm_tiles(job, r, bands, final_state=final)
+                try:
+                    tiles.write_bands(bands, r.size[0], pieces, band_writer.write, progress)
+                finally:  # stopped early: the cluster closes now
+                    pieces.close()
+            else:
+                tiles.render_tiled(r.shader, r.size, r.run, band_writer.write,
+                                   tile=job.tile, ssaa=job.ssaa, filter_name=job.ssaa_filter,
+                                   float_output=spec.wants_float, progress=progress,
+                                   resume=r.resume, final_state=final, **render_kw)
+        return _saved(job, [spec.target], final)
     states_written: list[str] = []
     sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
-    if job.farmed:
-        if job.ssaa != 1 or job.motion_blur != 1:
-            raise UsageError("--ssaa and --motion-blur are not split across a farm yet: render "
-                             "them without --cluster/--workers")
+    if job.farmed:  # --ssaa and --motion-blur are done on the workers
         from shadertoy_cli.farm.gather import EncodedSequenceWriter, farm_frames
 
         # a sequence's frames are encoded by the workers: the client only writes the files
@@ -449,7 +556,7 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         if encode and job.workers == 1 and job.chunk is None:  # one local worker: no balancing
             from shadertoy_cli.farm.plan import one_worker_chunk
 
-            job = replace(job, chunk=one_worker_chunk(sum(r.emit), r.size, spec.wants_float))
+            job = replace(job, chunk=one_worker_chunk(r.run.outputs, r.size, spec.wants_float))
         frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
                                                  encode=encode)
         sequence_writer = EncodedSequenceWriter
@@ -461,11 +568,10 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
             frames_iter = checkpoints.render_with_states(
                 functools.partial(iter_frames, r.shader, big, float_output=spec.wants_float,
                                   **render_kw),
-                r.frames, r.emit, job.save_state, job.state_every, r.resume, states_written)
+                r.run, job.save_state, job.state_every, r.resume, states_written)
         else:
-            frames_iter = iter_frames(r.shader, big, r.frames, float_output=spec.wants_float,
-                                      emit=r.emit, resume=r.resume, final_state=final,
-                                      **render_kw)
+            frames_iter = iter_frames(r.shader, big, r.run, float_output=spec.wants_float,
+                                      resume=r.resume, final_state=final, **render_kw)
         frames_iter = motion_blur.average(frames_iter, job.motion_blur)
         frames_iter = supersample.downsample_frames(frames_iter, job.ssaa, job.ssaa_filter)
     try:
@@ -474,10 +580,17 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         close = getattr(frames_iter, "close", None)
         if close is not None:
             close()
+    return _saved(job, written, final, states_written)
+
+
+def _saved(job: RenderJob, written: list[str], final: list[SimState] | None,
+           states_written: Sequence[str] = ()) -> list[str]:
+    """``written``, and the state file after it when --save-state asked for one (or the
+    states --state-every wrote)."""
     if job.save_state and final:
         save_state(job.save_state, final[0])
         written.append(job.save_state)
-    return written + states_written
+    return written + list(states_written)
 
 
 def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
@@ -485,7 +598,7 @@ def _write_frames(job: RenderJob, r: ResolvedJob, frames_iter: Iterator[Any],
                   sequence_writer: type[output.SequenceWriter] = output.SequenceWriter
                   ) -> list[str]:
     spec = r.spec
-    total = sum(r.emit) // job.motion_blur
+    total = r.run.outputs // job.motion_blur
     if progress:
         progress(0, total)
     written: list[str] = []
@@ -546,12 +659,13 @@ def _frame_writer(job: RenderJob, r: ResolvedJob,
 
 def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     """The video's audio: --audio FILE, else the Sound pass, as long as the video and from the
-    sample that plays at its first frame (drawn before the frames: one GL worker)."""
+    sample that plays at its first frame, the first frame's iTime (drawn before the frames: one
+    GL worker)."""
     from shadertoy_cli.media import soundtrack
 
     assert r.video is not None
-    count = sum(r.emit) // job.motion_blur
-    start = job.start or 0.0
+    count = r.run.outputs // job.motion_blur
+    start = r.start
     if job.no_audio:
         return None
     if job.audio is not None:
@@ -561,7 +675,8 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     rate = sound.SAMPLE_RATE
     first = round(start * rate)
     return soundtrack.sound_pass_track(
-        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout), first,
+        lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout,
+                                      read_timeout=job.read_timeout), first,
         r.video.samples_at(count, rate), rate)
 
 
