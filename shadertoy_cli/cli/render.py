@@ -113,6 +113,11 @@ class BitrateType(click.ParamType):
 @click.option("--save-state", metavar="FILE",
               help="After the last frame, write the simulation's state (every buffer, Cube A, "
                    "the frame number) to FILE, for --resume-state (docs/scaling.md).")
+@click.option("--state-every", type=int, metavar="N",
+              help="With --save-state PATTERN (one integer field, like state-%06d.npz): also "
+                   "write a state every N frames (at each multiple of N, and at the end), "
+                   "numbered by the frame it continues at: the segment states for later "
+                   "--resume-state runs or a farm.")
 @click.option("--resume-state", metavar="FILE", multiple=True,
               type=click.Path(exists=True, dir_okay=False),
               help="Start the buffers from a state saved by --save-state instead of frame 0; "
@@ -130,7 +135,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
            no_zero_init: bool, media_dir: str | None, shader_id: str | None, codec: str | None,
            crf: float | None, bitrate: int | None, pix_fmt: str | None, audio_file: str | None,
            no_audio: bool, ssaa: int, ssaa_filter: str, tile: Any, motion_blur: int,
-           shutter: float, save_state: str | None, resume_state: tuple[str, ...],
+           shutter: float, save_state: str | None, state_every: int | None,
+           resume_state: tuple[str, ...],
            cluster: str | None, workers: int | None, chunk: int | None) -> None:
     """Render SHADER to an image, an animation, a video, a frame sequence or sound.
 
@@ -140,6 +146,7 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
     one a line (nothing else goes there; with -o - only the frames do).
     """
     from shadertoy_cli.render import job as jobs
+    from shadertoy_cli.farm.cluster import in_process
     from shadertoy_cli.render.worker import warm_up
 
     if time_ is not None and frame is not None:
@@ -151,11 +158,12 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
                                "cluster), not both")
     if chunk is not None and cluster is None and workers is None:
         raise click.UsageError("--chunk sizes the tasks of --cluster/--workers")
-    if cluster is None and workers is None:  # a farm draws elsewhere: no GL worker here
-        # every output draws with GL: make the context while the shader loads. After the
-        # imports, so the forked worker inherits numpy rather than importing it again
-        # (measured: forking before them cost 1.11x the wall time, 1.15x the CPU, on this
-        # 2-core machine)
+    if cluster is None and (workers is None or in_process(workers)):
+        # every output draws with GL here (a farm of worker processes draws elsewhere: no GL
+        # worker here; one in-process worker uses this process's): make the context while the
+        # shader loads (and Dask starts). After the imports, so the forked worker inherits
+        # numpy rather than importing it again (measured: forking before them cost 1.11x the
+        # wall time, 1.15x the CPU, on this 2-core machine)
         warm_up()
     job = jobs.RenderJob(
         shader=shader, output=output, size=size, time=time_, frame=frame, fps=fps,
@@ -168,7 +176,8 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         codec=codec, crf=crf, bitrate=bitrate, pix_fmt=pix_fmt, audio=audio_file,
         no_audio=no_audio, ssaa=ssaa, ssaa_filter=ssaa_filter, tile=tile,
         motion_blur=motion_blur, shutter=shutter, save_state=save_state,
-        resume_state=resume_state, cluster=cluster, workers=workers, chunk=chunk,
+        state_every=state_every, resume_state=resume_state, cluster=cluster, workers=workers,
+        chunk=chunk,
     )
     written = jobs.run_render(job, progress=Progress(sys.stderr), stdout=sys.stdout.buffer,
                               note=lambda text: click.echo(text, err=True))
