@@ -21,13 +21,14 @@ import contextlib
 import errno
 import hashlib
 import os
+import re
 import stat
 import sys
 import tempfile
 from pathlib import Path
 from typing import Iterator
 
-from shadertoy_cli.errors import OutputError
+from shadertoy_cli.errors import OutputError, UsageError
 
 #: the longest file name, in bytes, where the file system does not say (Linux, macOS: 255)
 NAME_MAX = 255
@@ -186,9 +187,50 @@ def _lock_path(dest: str | os.PathLike[str]) -> Path:
     return parent / lock
 
 
-def _fields_in(name: str) -> bool:
-    from shadertoy_cli.media.output import is_pattern
+_FIELD_RE = re.compile(r"%0?\d*d")
 
+
+def _fields(name: str) -> tuple[int, bool]:
+    """(integer fields like %04d, any other % conversion) in a file name; %% is a literal %."""
+    count, other, i = 0, False, 0
+    while True:
+        i = name.find("%", i)
+        if i < 0:
+            return count, other
+        if name.startswith("%%", i):
+            i += 2
+            continue
+        m = _FIELD_RE.match(name, i)
+        if m:
+            count += 1
+            i = m.end()
+        else:
+            other = True
+            i += 1
+
+
+def is_pattern(target: str) -> bool:
+    """Whether ``target`` names a frame sequence: its file name has exactly one integer field
+    (``%04d``); any other % in it must be ``%%``. A name with no integer field is a plain file
+    name (``100%.png``); one with two fields, or a field and another conversion, is refused."""
+    count, other = _fields(Path(target).name)
+    if count == 0:
+        return False
+    if count > 1 or other:
+        raise UsageError(f"{target!r}: a frame-sequence pattern takes exactly one integer field "
+                         "like %04d in its file name (write %% for a literal %)")
+    return True
+
+
+def pattern_regex(name: str) -> str:
+    """A regular expression matching every file name the pattern ``name`` (one integer field,
+    :func:`is_pattern`) writes: ``f%04d.png`` gives ``f\\d+\\.png``."""
+    parts = re.split(r"(%0?\d*d)", name.replace("%%", "\0"))
+    return "".join(r"\d+" if _FIELD_RE.fullmatch(x) else re.escape(x.replace("\0", "%"))
+                   for x in parts)
+
+
+def _fields_in(name: str) -> bool:
     try:
         return is_pattern(name)
     except Exception:  # a name with other % conversions: a plain file name here

@@ -23,12 +23,12 @@ import numpy as np
 
 from shadertoy_cli.errors import InputError, OutputError, UsageError
 from shadertoy_cli.media import files, reading
+from shadertoy_cli.media.files import is_pattern  # noqa: F401 (used by callers as output.is_pattern)
 
 STILL_EXTENSIONS = {".png", ".exr", ".jpg", ".jpeg"}
 ANIMATION_EXTENSIONS = {".gif"}
 AUDIO_EXTENSIONS = {".wav"}
 #: a frame-sequence pattern's one integer field: %d, %4d, %04d
-_FIELD_RE = re.compile(r"%0?\d*d")
 #: the most frames a sequence holds (the longest file name is checked with the last one)
 MAX_SEQUENCE_FRAMES = 100_000
 #: containers written by media/video.py (its CONTAINERS says what each holds)
@@ -88,36 +88,6 @@ def parse_output(target: str, *, animated: bool = False) -> OutputSpec:
                      f"(use one of {', '.join(known)}, a pattern like frames/%04d.png, or -)")
 
 
-def _fields(name: str) -> tuple[int, bool]:
-    """(integer fields like %04d, any other % conversion) in a file name; %% is a literal %."""
-    count, other, i = 0, False, 0
-    while True:
-        i = name.find("%", i)
-        if i < 0:
-            return count, other
-        if name.startswith("%%", i):
-            i += 2
-            continue
-        m = _FIELD_RE.match(name, i)
-        if m:
-            count += 1
-            i = m.end()
-        else:
-            other = True
-            i += 1
-
-
-def is_pattern(target: str) -> bool:
-    """Whether ``target`` names a frame sequence: its file name has exactly one integer field
-    (``%04d``); any other % in it must be ``%%``. A name with no integer field is a plain file
-    name (``100%.png``); one with two fields, or a field and another conversion, is refused."""
-    count, other = _fields(Path(target).name)
-    if count == 0:
-        return False
-    if count > 1 or other:
-        raise UsageError(f"{target!r}: a frame-sequence pattern takes exactly one integer field "
-                         "like %04d in its file name (write %% for a literal %)")
-    return True
 
 
 # --- atomic files ---------------------------------------------------------------------------

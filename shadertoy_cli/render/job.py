@@ -355,9 +355,7 @@ def _check_not_an_input(job: RenderJob, r: ResolvedJob) -> None:
     if spec.kind == "sequence":
         head, name = os.path.split(spec.target)
         folder = os.path.realpath(head or ".")
-        parts = re.split(r"(%0?\d*d)", name.replace("%%", "\0"))
-        rx = "".join(r"\d+" if output._FIELD_RE.fullmatch(x) else
-                     re.escape(x.replace("\0", "%")) for x in parts)
+        rx = files.pattern_regex(name)
         clash = next((p for rp, p in real.items() if os.path.dirname(rp) == folder
                       and re.fullmatch(rx, os.path.basename(rp))), None)
         if clash is None:  # a frame's name that is a symlink to an input
