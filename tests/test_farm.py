@@ -508,3 +508,23 @@ def test_one_local_worker_draws_a_sequence_in_fewer_larger_chunks():
     # never more frames than a cluster's chunk where that would hold over 256 MiB of pixels
     assert one_worker_chunk(3600, (3840, 2160), False) == one_worker_chunk(
         3600, (3840, 2160), True) == MAX_CHUNK
+
+
+def test_one_local_worker_leaves_a_simulations_chain_to_the_farm_and_counts_output_frames():
+    """`--workers 1` picks larger chunks for a sequence, but not for a shader with buffers: its
+    chain is sized by the frames drawn (at most MAX_CHAIN_TASKS tasks), so --frames
+    2000:2004 is not 2000 one-frame tasks; and motion blur's sub-frames are not output frames
+    (found in review: the chain took 44 s against 0.6 s in one process)."""
+    from shadertoy_cli.farm.plan import one_worker_chunk
+    from shadertoy_cli.render.job import RenderJob, _one_worker_chunk, resolve
+
+    life = resolve(RenderJob(shader=str(LIFE), output="f%05d.png", size=(32, 18),
+                             frame_range=(2000, 2004), workers=1))
+    assert _one_worker_chunk(RenderJob(shader=str(LIFE), output="f%05d.png", workers=1),
+                             life, ".png") is None
+    flat = resolve(RenderJob(shader=str(ROOT / "shaders" / "plasma.glsl"), output="f%05d.png", size=(32, 18),
+                             frames=8, workers=1, motion_blur=4))
+    assert flat.run.outputs == 32  # every sub-frame is sent back to be averaged
+    assert _one_worker_chunk(RenderJob(shader=str(ROOT / "shaders" / "plasma.glsl"), output="f%05d.png", workers=1,
+                                       motion_blur=4), flat, ".png") == one_worker_chunk(
+        8, (32, 18), False) == 2

@@ -222,3 +222,21 @@ def test_states_are_taken_at_multiples_of_n_and_at_the_end(tmp_path):
     assert sorted(p.name for p in tmp_path.glob("t*.npz")) == ["t006.npz", "t009.npz",
                                                                 "t011.npz"]
     assert np.array_equal(read_image(tmp_path / "x.png"), read_image(tmp_path / "y.png"))
+
+
+def test_a_state_saved_with_ssaa_resumes_with_ssaa(tmp_path):
+    """The buffers are drawn at the supersampled size, and so is the state: a --ssaa 2 state
+    resumes a --ssaa 2 render (found in review: it was checked against the output's size and
+    refused, "saved at 64x36; this render is 32x18") and equals the uncut render."""
+    size = ("--size", "32x18", "--ssaa", "2")
+    assert run("render", LIFE, "-o", tmp_path / "a.png", *size, "--frame", 6, "--save-state",
+               tmp_path / "s.npz").exit_code == 0
+    r = run("render", LIFE, "-o", tmp_path / "b.png", *size, "--frame", 12, "--resume-state",
+            tmp_path / "s.npz")
+    assert r.exit_code == 0, r.output
+    assert run("render", LIFE, "-o", tmp_path / "c.png", *size, "--frame", 12).exit_code == 0
+    assert (tmp_path / "b.png").read_bytes() == (tmp_path / "c.png").read_bytes()
+    # a state of the other size is still refused, in one line
+    r = run("render", LIFE, "-o", tmp_path / "d.png", "--size", "32x18", "--frame", 12,
+            "--resume-state", tmp_path / "s.npz")
+    assert r.exit_code == 1 and "saved at 64x36; this render is 32x18" in r.output

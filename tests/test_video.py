@@ -445,3 +445,13 @@ def test_a_chapter_video_is_30_fps_not_the_chapters_gif_rate(tmp_path):
     render_ok("01", "-o", str(out), "--size", "32x18", "--duration", "0.1")
     frames, times, _ = decode_video(out)
     assert len(frames) == 3 and times[-1] == Fraction(67, 1000)  # 30 fps, not the GIF's 20
+
+
+def test_the_video_sound_pass_compiles_under_compile_timeout(picture, tmp_path):
+    """The Sound pass a video's track is drawn from compiles under --compile-timeout, as for a
+    .wav (found in review: it had the default 60 s, and the Image job took the blame)."""
+    r = run("render", picture, "-o", str(tmp_path / "v.mkv"), "--size", SIZE, "--frames", "2",
+            "--compile-timeout", "0.001")
+    assert r.exit_code == 1
+    assert "compiling the Sound pass" in r.output and "--compile-timeout" in r.output
+    assert not any(tmp_path.glob("*.mkv")) and not any(tmp_path.glob(".v.mkv*"))

@@ -274,7 +274,8 @@ def resolve(job: RenderJob) -> ResolvedJob:
                                  "give; add --no-audio, or --audio FILE")
     # buffers carry state: simulate every frame from 0 (or from a saved state) so feedback
     # reaches the site's state
-    states, resume = _states(job, shader, size, fps, frames)
+    # the buffers (and so a state) are at the size drawn: --ssaa N draws N times each side
+    states, resume = _states(job, shader, (size[0] * job.ssaa, size[1] * job.ssaa), fps, frames)
     check_history(shader, frames, needs_history(shader), resume.frame if resume else 0)
     run = plan_run(shader, frames, resume.frame if resume else 0)
     if job.motion_blur > 1 and len(run) * job.motion_blur > MAX_FRAMES:
@@ -551,10 +552,9 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
 
         # a sequence's frames are encoded by the workers: the client only writes the files
         encode = spec.ext if spec.kind == "sequence" else None
-        if encode and job.workers == 1 and job.chunk is None:  # one local worker: no balancing
-            from shadertoy_cli.farm.plan import one_worker_chunk
-
-            job = replace(job, chunk=one_worker_chunk(r.run.outputs, r.size, spec.wants_float))
+        chunk = _one_worker_chunk(job, r, encode)
+        if chunk is not None:
+            job = replace(job, chunk=chunk)
         frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
                                                  encode=encode)
         sequence_writer = EncodedSequenceWriter
@@ -579,6 +579,19 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         if close is not None:
             close()
     return _saved(job, written, final, states_written)
+
+
+def _one_worker_chunk(job: RenderJob, r: ResolvedJob, encode: str | None) -> int | None:
+    """Frames per task for a sequence on one local worker (no load to balance: fewer, larger
+    chunks, :func:`~shadertoy_cli.farm.plan.one_worker_chunk`), or None to leave the farm's own
+    choice: for other outputs, a --chunk given, or a shader with buffers, whose chain of tasks
+    the farm sizes by the frames drawn (its history), not by the frames sent back."""
+    if not (encode and job.workers == 1 and job.chunk is None) or needs_history(r.shader):
+        return None
+    from shadertoy_cli.farm.plan import one_worker_chunk
+
+    # a chunk holds its output frames (filtered down and averaged on the worker): r.size each
+    return one_worker_chunk(r.run.outputs // job.motion_blur, r.size, r.spec.wants_float)
 
 
 def _saved(job: RenderJob, written: list[str], final: list[SimState] | None,
@@ -674,6 +687,7 @@ def _soundtrack(job: RenderJob, r: ResolvedJob) -> Soundtrack | None:
     first = round(start * rate)
     return soundtrack.sound_pass_track(
         lambda n: render_sound_blocks(r.shader, n, timeout=job.timeout,
+                                      compile_timeout=job.compile_timeout,
                                       read_timeout=job.read_timeout), first,
         r.video.samples_at(count, rate), rate)
 
