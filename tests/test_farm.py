@@ -516,15 +516,16 @@ def test_one_local_worker_leaves_a_simulations_chain_to_the_farm_and_counts_outp
     2000:2004 is not 2000 one-frame tasks; and motion blur's sub-frames are not output frames
     (found in review: the chain took 44 s against 0.6 s in one process)."""
     from shadertoy_cli.farm.plan import one_worker_chunk
-    from shadertoy_cli.render.job import RenderJob, _one_worker_chunk, resolve
+    from shadertoy_cli.farm.gather import chunk_for
+    from shadertoy_cli.render.job import RenderJob, resolve
 
     life = resolve(RenderJob(shader=str(LIFE), output="f%05d.png", size=(32, 18),
                              frame_range=(2000, 2004), workers=1))
-    assert _one_worker_chunk(RenderJob(shader=str(LIFE), output="f%05d.png", workers=1),
+    assert chunk_for(RenderJob(shader=str(LIFE), output="f%05d.png", workers=1),
                              life, ".png") is None
     flat = resolve(RenderJob(shader=str(ROOT / "shaders" / "plasma.glsl"), output="f%05d.png", size=(32, 18),
                              frames=8, workers=1, motion_blur=4))
     assert flat.run.outputs == 32  # every sub-frame is sent back to be averaged
-    assert _one_worker_chunk(RenderJob(shader=str(ROOT / "shaders" / "plasma.glsl"), output="f%05d.png", workers=1,
+    assert chunk_for(RenderJob(shader=str(ROOT / "shaders" / "plasma.glsl"), output="f%05d.png", workers=1,
                                        motion_blur=4), flat, ".png") == one_worker_chunk(
         8, (32, 18), False) == 2

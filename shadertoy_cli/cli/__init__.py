@@ -90,17 +90,19 @@ def _exit_now(status: int) -> None:
     main = threading.main_thread()
     if any(t is not main and not t.daemon and t.is_alive() for t in threading.enumerate()):
         return
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            if stream is not None:
-                stream.flush()
-        except (OSError, ValueError):
-            return
+    if not _flushed():
+        return
     atexit._run_exitfuncs()
+    if _flushed():  # what the exit handlers printed, too
+        os._exit(status)
+
+
+def _flushed() -> bool:
+    """Flush the standard streams; False where one cannot be (Python's own exit reports it)."""
     for stream in (sys.stdout, sys.stderr):
         try:
             if stream is not None:
                 stream.flush()
         except (OSError, ValueError):
-            return
-    os._exit(status)
+            return False
+    return True

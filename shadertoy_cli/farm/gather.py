@@ -26,10 +26,12 @@ from typing import TYPE_CHECKING, Any, Callable, Generator, Iterator
 import numpy as np
 
 from shadertoy_cli.errors import ClusterError, ShadertoyError
-from shadertoy_cli.farm.plan import FarmPlan, RenderOptions, auto_tile, plan, plan_tiles
+from shadertoy_cli.farm.plan import (FarmPlan, RenderOptions, auto_tile, one_worker_chunk, plan,
+                                     plan_tiles)
 from shadertoy_cli.farm.tasks import ChunkResult, frames_of, render_chunk, state_of
 from shadertoy_cli.media.output import SequenceWriter
 from shadertoy_cli.render import tiles
+from shadertoy_cli.render.plan import needs_history
 from shadertoy_cli.shader import Shader, load_path, locate
 
 if TYPE_CHECKING:
@@ -160,6 +162,18 @@ def farm_tiles(job: RenderJob, r: ResolvedJob, bands: list[list[tiles.Tile]], *,
         yield from run_plan(client, farm_plan, final_state=final_state)
 
 
+def chunk_for(job: RenderJob, r: ResolvedJob, encode: str | None) -> int | None:
+    """Frames per task: the user's --chunk; else, for a sequence on one local worker (no load
+    to balance), fewer and larger chunks (:func:`~shadertoy_cli.farm.plan.one_worker_chunk`,
+    counting output frames, not motion blur's sub-frames); else None, which leaves
+    :func:`~shadertoy_cli.farm.plan.plan` its own choice (for a shader with buffers, a chain
+    sized by the frames drawn, its history, not by the frames sent back)."""
+    if job.chunk is not None or not (encode and job.workers == 1) or needs_history(r.shader):
+        return job.chunk
+    # a chunk holds its output frames (filtered down and averaged on the worker): r.size each
+    return one_worker_chunk(r.run.outputs // job.motion_blur, r.size, r.spec.wants_float)
+
+
 def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = None,
                 note: Callable[[str], None] | None = None,
                 encode: str | None = None) -> Iterator[Any]:
@@ -184,7 +198,7 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
                          final_state)
             return
         farm_plan = plan(shader, r.size, r.run, options, workers=workers,
-                         chunk=job.chunk, segments=segments,
+                         chunk=chunk_for(job, r, encode), segments=segments,
                          keep_last_state=final_state is not None, encode=encode)
         text = farm_plan.note(r.shader.path)  # the shader as the user named it
         if text and note:

@@ -48,19 +48,25 @@ def parse_size(text: str) -> int:
     return int(m.group(1)) * _UNITS[m.group(2).lower()]
 
 
-def max_input_bytes() -> int:
-    """The cap on one input's decoded size: ``$SHADERTOY_MAX_INPUT_BYTES`` or 1 GiB."""
-    value = os.environ.get(MAX_INPUT_ENV)
+def byte_cap(env: str, default: int, like: str = "64M, 2G") -> int:
+    """A cap in bytes from the environment variable ``env`` (``64M``, ``2G`` or a number of
+    bytes), else ``default``; a value that is not a size, or not above 0, is a UsageError."""
+    value = os.environ.get(env)
     if value is None or not value.strip():
-        return DEFAULT_MAX_INPUT_BYTES
+        return default
     try:
         n = parse_size(value)
     except ValueError:
-        raise UsageError(f"${MAX_INPUT_ENV}={value!r} is not a size like 64M, 2G or a number "
+        raise UsageError(f"${env}={value!r} is not a size like {like} or a number "
                          "of bytes") from None
     if n <= 0:
-        raise UsageError(f"${MAX_INPUT_ENV} must be more than 0 bytes")
+        raise UsageError(f"${env} must be more than 0 bytes")
     return n
+
+
+def max_input_bytes() -> int:
+    """The cap on one input's decoded size: ``$SHADERTOY_MAX_INPUT_BYTES`` or 1 GiB."""
+    return byte_cap(MAX_INPUT_ENV, DEFAULT_MAX_INPUT_BYTES)
 
 
 def format_bytes(n: int) -> str:

@@ -552,9 +552,6 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
 
         # a sequence's frames are encoded by the workers: the client only writes the files
         encode = spec.ext if spec.kind == "sequence" else None
-        chunk = _one_worker_chunk(job, r, encode)
-        if chunk is not None:
-            job = replace(job, chunk=chunk)
         frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
                                                  encode=encode)
         sequence_writer = EncodedSequenceWriter
@@ -579,19 +576,6 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         if close is not None:
             close()
     return _saved(job, written, final, states_written)
-
-
-def _one_worker_chunk(job: RenderJob, r: ResolvedJob, encode: str | None) -> int | None:
-    """Frames per task for a sequence on one local worker (no load to balance: fewer, larger
-    chunks, :func:`~shadertoy_cli.farm.plan.one_worker_chunk`), or None to leave the farm's own
-    choice: for other outputs, a --chunk given, or a shader with buffers, whose chain of tasks
-    the farm sizes by the frames drawn (its history), not by the frames sent back."""
-    if not (encode and job.workers == 1 and job.chunk is None) or needs_history(r.shader):
-        return None
-    from shadertoy_cli.farm.plan import one_worker_chunk
-
-    # a chunk holds its output frames (filtered down and averaged on the worker): r.size each
-    return one_worker_chunk(r.run.outputs // job.motion_blur, r.size, r.spec.wants_float)
 
 
 def _saved(job: RenderJob, written: list[str], final: list[SimState] | None,

@@ -44,22 +44,9 @@ MOTION_BLUR_BYTES = {False: 48, True: 80}
 def max_output_bytes() -> int:
     """The cap on the memory one render's output may need: ``$SHADERTOY_MAX_OUTPUT_BYTES``
     (``512M``, ``16G`` or a number of bytes) or :data:`DEFAULT_MAX_OUTPUT_BYTES`."""
-    import os
+    from shadertoy_cli.media.reading import byte_cap
 
-    from shadertoy_cli.errors import UsageError
-    from shadertoy_cli.media.reading import parse_size
-
-    value = os.environ.get(MAX_OUTPUT_ENV)
-    if value is None or not value.strip():
-        return DEFAULT_MAX_OUTPUT_BYTES
-    try:
-        n = parse_size(value)
-    except ValueError:
-        raise UsageError(f"${MAX_OUTPUT_ENV}={value!r} is not a size like 512M, 16G or a "
-                         "number of bytes") from None
-    if n <= 0:
-        raise UsageError(f"${MAX_OUTPUT_ENV} must be more than 0 bytes")
-    return n
+    return byte_cap(MAX_OUTPUT_ENV, DEFAULT_MAX_OUTPUT_BYTES, like="512M, 16G")
 
 
 def output_memory(kind: str, float_output: bool, size: tuple[int, int], *, ssaa: int = 1,
