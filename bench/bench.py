@@ -445,64 +445,64 @@ def main() -> int:
 
         report["farm"] = bench_farm()
     print(json.dumps(report, indent=2, default=float))
-    ok = True
+    verdicts: list[bool] = []
+
+    def bar(value: float, limit: float, below: bool = False) -> str:
+        """The bar's verdict for a message, remembered for the exit status."""
+        met = value < limit if below else value <= limit
+        verdicts.append(met)
+        return "ok" if met else f"OVER the {limit:g}x bar"
+
     if "overlap" in report:
         # the bars: issue 2's draw-heavy shader, issue 6's two-buffer GIF
         for name, keys in (("marcher", ("gif_ratio", "sequence_ratio")), ("blur", ("gif_ratio",))):
             r = report["overlap"][name]
             for k in keys:
-                verdict = "ok" if r[k] <= 1.5 else "OVER the 1.5x bar"
-                ok &= r[k] <= 1.5
-                print(f"{name} {k}: {r[k]:.2f}x pure draw ({verdict})")
+                print(f"{name} {k}: {r[k]:.2f}x pure draw ({bar(r[k], 1.5)})")
     if "startup" in report:
         r = report["startup"]
-        ok &= r["ratio"] <= 1.2
         print(f"start-up, one-frame PNG: {r['ratio']:.2f}x the minimal moderngl script "
-              f"({'ok' if r['ratio'] <= 1.2 else 'OVER the 1.2x bar'}; median of "
+              f"({bar(r['ratio'], 1.2)}; median of "
               f"{r['pairs']} interleaved pairs)")
     if "video" in report:
         r = report["video"]
-        ok &= r["mp4_ratio"] <= 1.3
         print(f"marcher 60-frame MP4: {r['mp4_ratio']:.2f}x pure draw "
-              f"({'ok' if r['mp4_ratio'] <= 1.3 else 'OVER the 1.3x bar'}); "
+              f"({bar(r['mp4_ratio'], 1.3)}); "
               f"the GIF of the same frames {r['gif_ratio']:.2f}x")
     if "tiled_still" in report:
         r = report["tiled_still"]
         if "error" in r:
-            ok = False
+            verdicts.append(False)
             print(f"tiled still failed: {r['error']}")
         else:
-            ok &= r["both_ratio"] < 1.5
             print(f"{r['size']} PNG in {r['tile']} tiles: peak {r['cli_peak_mib']:.0f} MiB "
                   f"(CLI) + {r['worker_peak_mib']:.0f} MiB (GL worker) = {r['both_ratio']:.2f}x "
                   f"its {r['rgba8_mib']:.0f} MiB of RGBA8 "
-                  f"({'ok' if r['both_ratio'] < 1.5 else 'OVER the 1.5x bar'})")
+                  f"({bar(r['both_ratio'], 1.5, below=True)})")
     if "history" in report:
         r = report["history"]
         if "error" in r:
-            ok = False
+            verdicts.append(False)
             print(f"long history failed: {r['error']}")
         else:
-            ok &= r["cli_peak_ratio"] < 1.1
             print(f"frame {r['frame']} of {r['shader']} (100,000 frames simulated): the CLI's "
                   f"peak {r['cli_peak_ratio']:.2f}x frame 10's "
-                  f"({'ok' if r['cli_peak_ratio'] < 1.1 else 'OVER the 1.1x bar'}); planned "
+                  f"({bar(r['cli_peak_ratio'], 1.1, below=True)}); planned "
                   f"as a list (before streaming) {r['plan_list']['peak_mib']:.0f} MiB peak and "
                   f"{r['plan_list']['pickle_bytes'] / 2 ** 20:.1f} MiB pickled, as a run "
                   f"{r['plan_run']['peak_mib']:.0f} MiB and {r['plan_run']['pickle_bytes']} "
                   f"bytes ({r['plan_peak_ratio']:.2f}x, {r['pickle_ratio']:.0f}x)")
     if "lint" in report:
         r = report["lint"]
-        ok &= r["ratio"] <= 1.5
         print(f"lint 100 shaders: {r['ratio']:.2f}x glslangValidator alone "
-              f"({'ok' if r['ratio'] <= 1.5 else 'OVER the 1.5x bar'})")
+              f"({bar(r['ratio'], 1.5)})")
     if "farm" in report:
         r = report["farm"]
         c, w = r["command"], r["warm"]
-        ok &= r["overhead_ratio"] <= 1.15 and r["identical_output"]
+        verdicts.append(bool(r["identical_output"]))
         print(f"farm, {r['frames']} frames, the whole command with --workers 1: "
               f"{r['overhead_ratio']:.2f}x the one-process command "
-              f"({'ok' if r['overhead_ratio'] <= 1.15 else 'OVER the 1.15x bar'}; median of "
+              f"({bar(r['overhead_ratio'], 1.15)}; median of "
               f"{c['pairs']} interleaved pairs, {c['workers1_vs_single_range'][0]:.2f}x to "
               f"{c['workers1_vs_single_range'][1]:.2f}x; load average "
               f"{c['loadavg_before_after'][0][0]} -> {c['loadavg_before_after'][1][0]}); "
@@ -512,7 +512,7 @@ def main() -> int:
               f"{w['two_workers_1_thread_vs_one_worker_2_threads']:.2f}x the time")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2, default=float))
-    return 0 if ok else 1
+    return 0 if all(verdicts) else 1
 
 
 if __name__ == "__main__":
