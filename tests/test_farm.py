@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import os
 import signal
 import socket
@@ -382,6 +383,44 @@ def test_one_local_worker_runs_in_this_process(shader_file, tmp_path, monkeypatc
     assert api._shared is not None and api._shared.alive()  # the GL worker kept, as one process
     assert all_gone(before), f"processes left running: {describe(started_since(before))}"
 
+def test_progress_moves_frame_by_frame_while_one_chunk_is_drawn(shader_file, tmp_path,
+                                                                 monkeypatch):
+    """A task reports the frames it has drawn (a Dask event), so progress moves before its
+    chunk comes back: --workers 1 draws these 12 frames as one chunk, and progress still
+    passes through counts between 0 and 12, in order, on the client's own thread."""
+    import threading
+
+    import shadertoy_cli.farm.gather as gather
+    import shadertoy_cli.farm.tasks as tasks
+
+    monkeypatch.setattr(tasks, "PROGRESS_EVERY_S", 0.0)  # every frame (in this process)
+    chunks: list[int] = []
+    real_plan = gather.plan
+
+    def counted_plan(*args, **kwargs):
+        farm_plan = real_plan(*args, **kwargs)
+        chunks.append(len(farm_plan.chunks))
+        return farm_plan
+    monkeypatch.setattr(gather, "plan", counted_plan)
+    seen: list[tuple[int, int, bool]] = []
+
+    def progress(done: int, total: int) -> None:
+        seen.append((done, total, threading.current_thread() is threading.main_thread()))
+
+    one = tmp_path / "one"
+    one.mkdir()
+    run_render(RenderJob(str(shader_file(SLOW)), str(tmp_path / "%02d.png"), size=(96, 54),
+                         frames=12))
+    run_render(RenderJob(str(shader_file(SLOW)), str(one / "%02d.png"), size=(96, 54),
+                         frames=12, workers=1), progress=progress)
+    assert chunks == [1]
+    done = [d for d, _, _ in seen]
+    assert done[0] == 0 and done[-1] == 12 and done == sorted(set(done))
+    assert [d for d in done if 0 < d < 12], f"progress only when the chunk ended: {done}"
+    assert all(total == 12 and main for _, total, main in seen)
+    assert frames_in(one) == {p.name: p.read_bytes() for p in sorted(tmp_path.glob("*.png"))}
+
+
 
 def test_sigterm_stops_a_one_worker_render_at_once(shader_file, tmp_path):
     """A render stopped mid-task (SIGTERM) ends the task being drawn on the in-process worker
@@ -502,9 +541,12 @@ def test_one_local_worker_draws_a_sequence_in_fewer_larger_chunks():
     from shadertoy_cli.farm.plan import MAX_CHUNK, chunk_size, one_worker_chunk
 
     assert chunk_size(120, 1) == MAX_CHUNK == 16  # a cluster's default
-    assert one_worker_chunk(120, (640, 360), False) == 30  # four chunks, progress still moves
-    assert one_worker_chunk(3600, (640, 360), False) == 32
-    assert one_worker_chunk(10, (64, 36), False) == 3
+    # one chunk (progress comes from the task, frame by frame: test_progress_moves_...)
+    assert one_worker_chunk(120, (640, 360), False) == 120
+    assert one_worker_chunk(10, (64, 36), False) == 10
+    # 256 MiB of 640x360 RGBA8 is 291 frames: 3600 go in 13 chunks of 277 (the last 276)
+    assert one_worker_chunk(3600, (640, 360), False) == 277
+    assert math.ceil(3600 / 277) == 13 and 277 * 921_600 <= 256 << 20
     # never more frames than a cluster's chunk where that would hold over 256 MiB of pixels
     assert one_worker_chunk(3600, (3840, 2160), False) == one_worker_chunk(
         3600, (3840, 2160), True) == MAX_CHUNK
@@ -528,4 +570,4 @@ def test_one_local_worker_leaves_a_simulations_chain_to_the_farm_and_counts_outp
     assert flat.run.outputs == 32  # every sub-frame is sent back to be averaged
     assert chunk_for(RenderJob(shader=str(ROOT / "shaders" / "plasma.glsl"), output="f%05d.png", workers=1,
                                        motion_blur=4), flat, ".png") == one_worker_chunk(
-        8, (32, 18), False) == 2
+        8, (32, 18), False) == 8

@@ -7,6 +7,10 @@ atomically) work as they do for one machine. At most a window of tasks (two per 
 thread) is in flight, so a client slower than the workers (encoding a GIF, say) does not make
 them pile up every frame of the render in memory.
 
+Progress is counted from the workers' own reports (:class:`~shadertoy_cli.farm.tasks.Drawn`,
+on a Dask event topic of the plan's own), not from the chunks that have come back, so it moves
+frame by frame while a chunk is drawn.
+
 A worker that dies mid-task is Dask's to handle: the scheduler runs its tasks again on another
 worker (up to ``distributed.scheduler.allowed-failures`` times, 3 by default). Every frame is a
 pure function of its inputs, so the output is the same frame for frame. A task that fails
@@ -19,6 +23,7 @@ from __future__ import annotations
 import asyncio
 import collections
 import contextlib
+import queue
 import uuid
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Generator, Iterator
@@ -28,7 +33,7 @@ import numpy as np
 from shadertoy_cli.errors import ClusterError, ShadertoyError
 from shadertoy_cli.farm.plan import (FarmPlan, RenderOptions, auto_tile, one_worker_chunk, plan,
                                      plan_tiles)
-from shadertoy_cli.farm.tasks import ChunkResult, frames_of, render_chunk, state_of
+from shadertoy_cli.farm.tasks import ChunkResult, Drawn, frames_of, render_chunk, state_of
 from shadertoy_cli.media.output import SequenceWriter
 from shadertoy_cli.render import tiles
 from shadertoy_cli.render.plan import needs_history
@@ -39,6 +44,9 @@ if TYPE_CHECKING:
 
 #: Tasks in flight per worker thread.
 WINDOW_PER_THREAD = 2
+#: The longest the client waits for a chunk without looking at progress again (a safeguard:
+#: each report and each chunk's end wake it at once).
+WAKE_S = 1.0
 
 
 def aligned(arr: np.ndarray) -> np.ndarray:
@@ -67,15 +75,57 @@ def _failure(exc: BaseException, what: str) -> ShadertoyError:
     return ClusterError(f"{what} failed on the Dask cluster: {type(exc).__name__}: {exc}")
 
 
+class _Progress:
+    """The frames a plan's tasks have drawn, from their :class:`Drawn` reports (which arrive
+    on Dask's event loop thread) and the chunks that came back, reported to ``progress`` on the
+    client's own thread, never going back (a chunk retried elsewhere starts again at 0)."""
+
+    def __init__(self, farm_plan: FarmPlan, progress: Callable[[int, int], None] | None):
+        self.progress = progress
+        self.total = sum(c.outputs // c.options.motion_blur for c in farm_plan.chunks)
+        self.drawn: dict[int, int] = {}
+        self.shown = 0
+        self.wake: queue.SimpleQueue = queue.SimpleQueue()
+
+    def on_event(self, event: Any) -> None:
+        """Dask's handler for the topic: an event is ``(timestamp, message)``."""
+        d = Drawn.from_event(event[1] if isinstance(event, tuple) else event)
+        if d is not None:
+            self.drawn[d.chunk] = d.frames
+            self.wake.put(None)
+
+    def done(self, chunk: int, frames: int) -> None:
+        self.drawn[chunk] = frames
+        self.show()
+
+    def show(self) -> None:
+        done = min(self.total, max(self.shown, sum(self.drawn.values())))
+        if self.progress is not None and done != self.shown:
+            self.shown = done
+            self.progress(done, self.total)
+
+    def wait(self, future: Any) -> None:
+        """Until ``future`` is done, showing progress as reports come."""
+        future.add_done_callback(lambda _: self.wake.put(None))
+        while not future.done():
+            with contextlib.suppress(queue.Empty):
+                self.wake.get(timeout=WAKE_S)
+            self.show()
+
+
 def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = None,
-             stats: list | None = None) -> Iterator[Any]:
+             stats: list | None = None,
+             progress: Callable[[int, int], None] | None = None) -> Iterator[Any]:
     """Run ``farm_plan`` on ``client``'s cluster; yields every emitted frame in order.
 
     ``final_state`` receives the last chunk's end state when it kept one; ``stats`` each
-    chunk's :class:`~shadertoy_cli.farm.tasks.ChunkResult` less its frames."""
+    chunk's :class:`~shadertoy_cli.farm.tasks.ChunkResult` less its frames; ``progress(done,
+    total)`` the frames drawn so far, as the workers draw them."""
     chunks = farm_plan.chunks
     token = uuid.uuid4().hex[:8]
-    # (chunk, the future whose result comes to the client, the task's own future)
+    topic = f"shadertoy-progress-{token}"
+    counter = _Progress(farm_plan, progress)
+    # (chunk, its index, the future whose result comes to the client, the task's own future)
     pending: collections.deque = collections.deque()
     states: dict[int, Any] = {}  # chunk index -> future of its end state, for the next chunk
     submitted = 0
@@ -87,23 +137,30 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
         submitted += 1
         key = f"shadertoy-{i:05d}-{token}"
         prev = states.pop(i - 1) if c.chained else None
-        task = client.submit(render_chunk, c, prev, key=key)
+        task = client.submit(render_chunk, c, prev, key=key,
+                             topic=topic if progress is not None else None, index=i)
         result = task
         if c.keep_state and i + 1 < len(chunks):  # the state goes on to the next chunk
             states[i] = client.submit(state_of, task, key=f"shadertoy-state-{i:05d}-{token}")
             result = client.submit(frames_of, task, key=f"shadertoy-frames-{i:05d}-{token}")
-        pending.append((c, result, task))
+        pending.append((c, i, result, task))
 
+    if progress is not None:
+        client.subscribe_topic(topic, counter.on_event)
+        progress(0, counter.total)
     try:
         while submitted < len(chunks) or pending:
             while submitted < len(chunks) and len(pending) < window:
                 submit()
-            c, result, task = pending.popleft()
+            c, i, result, task = pending.popleft()
             try:
+                if progress is not None:
+                    counter.wait(result)
                 res: ChunkResult = result.result()
             except Exception as e:
                 raise _failure(e, c.label) from None
             del result, task
+            counter.done(i, len(res.frames))
             if stats is not None:
                 stats.append(ChunkResult([], None, res.stats, res.worker))
             if final_state is not None and res.state is not None and not pending \
@@ -114,9 +171,12 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
             del res
             window = WINDOW_PER_THREAD * worker_threads(client)
     finally:
-        left = [f for _, r, t in pending for f in (r, t)] + list(states.values())
+        left = [f for _, _, r, t in pending for f in (r, t)] + list(states.values())
         if left:
             client.cancel(left)
+        if progress is not None:
+            with contextlib.suppress(Exception):  # a client already closed has no topics
+                client.unsubscribe_topic(topic)
 
 
 class EncodedSequenceWriter(SequenceWriter):
@@ -176,12 +236,14 @@ def chunk_for(job: RenderJob, r: ResolvedJob, encode: str | None) -> int | None:
 
 def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = None,
                 note: Callable[[str], None] | None = None,
-                encode: str | None = None) -> Iterator[Any]:
+                encode: str | None = None,
+                progress: Callable[[int, int], None] | None = None) -> Iterator[Any]:
     """The frames of a resolved render, drawn on the cluster ``job`` names (``--cluster``) or on
     a local one it starts (``--workers``), in order: arrays, or with ``encode`` (".png",
     ".exr") each frame's file as bytes, encoded by the workers, for
     :class:`EncodedSequenceWriter`. A big still (:func:`~shadertoy_cli.farm.plan.auto_tile`)
-    is drawn in tiles and put together here."""
+    is drawn in tiles and put together here. ``progress(done, total)`` is told the frames
+    drawn as the workers draw them."""
     segments = [(st.frame, st) for st in r.states if r.resume is None or st.frame > r.resume.frame]
     if r.resume is not None:
         segments.insert(0, (r.resume.frame, r.resume))
@@ -203,7 +265,7 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
         text = farm_plan.note(r.shader.path)  # the shader as the user named it
         if text and note:
             note(text)
-        yield from run_plan(client, farm_plan, final_state=final_state)
+        yield from run_plan(client, farm_plan, final_state=final_state, progress=progress)
 
 
 def _whole(client: Any, r: ResolvedJob, farm_plan: FarmPlan,

@@ -43,24 +43,24 @@ AUTO_TILE_PIXELS = 2_000_000
 MIN_BAND_ROWS = 64
 
 
-#: One local worker (``--workers 1``) has no load to balance: a sequence's frames go in chunks
-#: of up to this many (about :data:`CHUNKS_PER_WORKER` of them, so progress still moves). Each
-#: chunk restarts the GL worker's pipeline (a compile, then the first frame's latency and the
-#: last frame's encode with the GL worker idle): ~30-50 ms a chunk here.
-ONE_WORKER_CHUNK = 32
-#: ... and at most this many bytes of pixels a chunk (a window of two is held at once).
+#: One local worker (``--workers 1``) has no load to balance: a sequence's frames go in as few
+#: chunks as hold at most this many bytes of pixels each (a window of two is held at once).
+#: Each chunk restarts the GL worker's pipeline (a compile, then the first frame's latency and
+#: the last frame's encode with the GL worker idle): ~30-50 ms a chunk here. Progress does not
+#: wait for a chunk to end: its task reports the frames it has drawn (farm/tasks.py).
 ONE_WORKER_CHUNK_BYTES = 256 << 20
 
 
 def one_worker_chunk(outputs: int, size: tuple[int, int], float_output: bool) -> int:
     """Frames per task for one local worker drawing a sequence (whose worker-encoded files
-    the client only writes): fewer, larger chunks than :func:`chunk_size` gives, never more
-    frames than :data:`MAX_CHUNK` where :data:`ONE_WORKER_CHUNK_BYTES` would be exceeded.
-    Not for other outputs: a GIF or video is encoded on the client, in order, so a larger
-    last chunk leaves more of that encode after the last draw."""
+    the client only writes): all of them, in as many chunks as keep each within
+    :data:`ONE_WORKER_CHUNK_BYTES` (never fewer than :data:`MAX_CHUNK` frames a chunk). Not
+    for other outputs: a GIF or video is encoded on the client, in order, so a larger last
+    chunk leaves more of that encode after the last draw."""
     frame_bytes = size[0] * size[1] * (16 if float_output else 4)
-    cap = max(MAX_CHUNK, min(ONE_WORKER_CHUNK, ONE_WORKER_CHUNK_BYTES // max(1, frame_bytes)))
-    return max(1, min(cap, math.ceil(outputs / CHUNKS_PER_WORKER)))
+    cap = max(MAX_CHUNK, ONE_WORKER_CHUNK_BYTES // max(1, frame_bytes))
+    per = max(1, min(cap, outputs))
+    return math.ceil(outputs / math.ceil(outputs / per)) if outputs else 1
 
 
 @dataclass(frozen=True)

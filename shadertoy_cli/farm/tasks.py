@@ -4,6 +4,9 @@ render API (:func:`shadertoy_cli.render.api.iter_frames`).
 The render API keeps one GL worker process per process, so a Dask worker process keeps its GL
 worker, and the GL context in it, for every task it runs. A lock keeps two tasks of a Dask
 worker with several threads from using that one GL worker at once.
+
+While a chunk is drawn its task tells the client how far it is (:class:`Drawn`, on the plan's
+Dask event topic), so progress moves frame by frame however large the chunks are.
 """
 
 from __future__ import annotations
@@ -13,9 +16,10 @@ import os
 import socket
 import tempfile
 import threading
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable, Iterator
 
 import numpy as np
 
@@ -23,6 +27,54 @@ from shadertoy_cli.farm.plan import Chunk
 from shadertoy_cli.media.output import FrameWriter, write_still
 
 _GL_LOCK = threading.Lock()
+
+#: A task reports its progress at most this often (so a farm of hundreds of workers sends the
+#: scheduler a few messages a second each, not one a frame).
+PROGRESS_EVERY_S = 0.25
+
+
+@dataclass(frozen=True)
+class Drawn:
+    """A task's message while it runs: ``frames`` of the frames chunk ``chunk`` sends back are
+    drawn. It travels as a Dask event (:meth:`to_event`: events must be msgpack data)."""
+
+    chunk: int
+    frames: int
+
+    def to_event(self) -> dict[str, int]:
+        return {"chunk": self.chunk, "frames": self.frames}
+
+    @classmethod
+    def from_event(cls, msg: Any) -> Drawn | None:
+        """The message of an event on a plan's topic, or None for anything else."""
+        try:
+            return cls(int(msg["chunk"]), int(msg["frames"]))
+        except (TypeError, KeyError, ValueError):
+            return None
+
+
+class _Reporter:
+    """Sends :class:`Drawn` for one task on ``topic``, at most every :data:`PROGRESS_EVERY_S`
+    (nothing outside a Dask worker, or without a topic)."""
+
+    def __init__(self, topic: str | None, chunk: int):
+        self.topic, self.chunk, self.last = topic, chunk, time.monotonic()
+        self.worker: Any = None
+        if topic is not None:
+            from distributed import get_worker
+
+            try:
+                self.worker = get_worker()
+            except ValueError:  # called outside a worker (a test, the bench)
+                self.worker = None
+
+    def counted(self, frames: Iterable[Any]) -> Iterator[Any]:
+        for n, arr in enumerate(frames, 1):
+            yield arr
+            now = time.monotonic()
+            if self.worker is not None and now - self.last >= PROGRESS_EVERY_S:
+                self.last = now
+                self.worker.log_event(self.topic, Drawn(self.chunk, n).to_event())
 
 
 @dataclass(frozen=True)
@@ -49,11 +101,13 @@ def _prepare_process() -> None:
     import moderngl  # noqa: F401
 
 
-def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
+def render_chunk(chunk: Chunk, state: Any = None, *, topic: str | None = None,
+                 index: int = 0) -> ChunkResult:
     """Draw ``chunk``'s frames, starting from ``chunk.state``, else ``state`` (the end state of
     the chunk before it in a chain), else frame 0. Each frame sent back is its sub-frames'
     average (``--motion-blur``) filtered down (``--ssaa``), as one process makes it; a tile's
-    chunk sends back its tile alone."""
+    chunk sends back its tile alone. With a ``topic``, the frames drawn so far are reported on
+    it as :class:`Drawn` for chunk ``index`` of the plan."""
     from shadertoy_cli.render import motion_blur, supersample
     from shadertoy_cli.render.api import iter_frames
     from shadertoy_cli.render.tiles import draw_tile
@@ -79,6 +133,7 @@ def render_chunk(chunk: Chunk, state: Any = None) -> ChunkResult:
         drawn = iter_frames(chunk.shader, big, chunk.run, **kw)
         drawn = motion_blur.average(drawn, o.motion_blur)
         drawn = supersample.downsample_frames(drawn, o.ssaa, o.ssaa_filter)
+        drawn = _Reporter(topic, index).counted(drawn)
         if chunk.encode:  # each frame encoded while the GL worker draws the next
             encoder = _FileBytes(Path(tmp) / f"frame{chunk.encode}")
             with encoder:

@@ -553,7 +553,8 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
         # a sequence's frames are encoded by the workers: the client only writes the files
         encode = spec.ext if spec.kind == "sequence" else None
         frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
-                                                 encode=encode)
+                                                 encode=encode, progress=progress)
+        progress = None  # the workers' frames drawn, as they draw them, not those written
         sequence_writer = EncodedSequenceWriter
     else:
         big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
