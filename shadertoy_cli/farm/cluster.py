@@ -60,12 +60,20 @@ def direct_to_workers() -> bool:
     return True if configured is None else bool(configured)
 
 
-#: Dask's diagnostics for its dashboard, off in the in-process cluster (which has none): the
-#: worker's statistical profiler (a sample of the task thread's stack every 10 ms) and the
-#: scheduler's and worker's system monitors (psutil every 0.5 s). On the event loop this
-#: process shares, they cost 0.53-0.76 s of CPU in a 120-frame render, 0.22-0.35 s without.
+#: Dask's diagnostics for its dashboard, and what one worker has no use for, off in the
+#: in-process cluster (which has neither a dashboard nor other workers): the worker's
+#: statistical profiler (a sample of the task thread's stack every 10 ms), the scheduler's and
+#: worker's system monitors (psutil every 0.5 s), the event loop's health check (every 20 ms;
+#: it only logs, and the logs are silenced), work stealing (every 100 ms, with nowhere to
+#: steal to) and the memory monitor's pace (every 100 ms; it still pauses and spills, once a
+#: second). On the event loop this process shares, they cost 0.53-0.76 s of CPU in a
+#: 120-frame render; the first two off, 0.15-0.18 s; all of them, 0.06-0.07 s (CPU time of
+#: the event loop's thread, read from /proc).
 QUIET = {"distributed.worker.profile.enabled": False,
-         "distributed.admin.system-monitor.interval": "1h"}
+         "distributed.admin.system-monitor.interval": "1h",
+         "distributed.admin.tick.interval": "1s",
+         "distributed.scheduler.work-stealing": False,
+         "distributed.worker.memory.monitor-interval": "1s"}
 
 
 def in_process(workers: int | None) -> bool:
