@@ -505,8 +505,8 @@ def main() -> int:
               f"({bar(r['overhead_ratio'], 1.15)}; median of "
               f"{c['pairs']} interleaved pairs, {c['workers1_vs_single_range'][0]:.2f}x to "
               f"{c['workers1_vs_single_range'][1]:.2f}x; load average "
-              f"{c['loadavg_before_after'][0][0]} -> {c['loadavg_before_after'][1][0]}); "
-              f"--workers 2 {c['workers2_vs_workers1']:.2f}x --workers 1")
+              f"{c['loadavg_before_after'][0][0]} -> {c['loadavg_before_after'][1][0]}; "
+              f"CPU time {c['workers1_vs_single_cpu']:.2f}x); --workers 2 {c['workers2_vs_workers1']:.2f}x --workers 1")
         print(f"farm, warm clusters: one worker process {w['one_worker_process_vs_single']:.2f}x "
               "one process; two 1-thread workers against one 2-thread worker: "
               f"{w['two_workers_1_thread_vs_one_worker_2_threads']:.2f}x the time")

@@ -4,7 +4,8 @@ out). docs/scaling.md reports and uses them.
 1. Overhead, the bar: the whole `shadertoy render ... --workers 1` command (120 frames of the
    draw-heavy shaders/marcher.glsl, 640x360, PNG sequence; Dask imported, the local cluster
    started and stopped) against the same command without it, as processes, in interleaved
-   pairs: the median of the pairs' ratios, since other tenants' load drifts. The bar is 1.15x.
+   pairs: the median of the pairs' ratios, since other tenants' load drifts. The bar is 1.15x,
+   on wall time; the CPU time's ratio (every process of the command) is printed beside it.
    `--workers 2` runs in the same rounds.
 2. Warm clusters (already started, as `--cluster` finds one): one worker process against one
    process; on this machine's two cores, two workers with one llvmpipe thread each
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import logging
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -107,11 +109,16 @@ def _costs(address: str) -> dict:
             "gif_encode_ms": 1000 * gif, "bytes_per_frame": int(np.asarray(arrs[0]).nbytes)}
 
 
-def _command(args: list[str], env: dict[str, str]) -> float:
+def _command(args: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """The command's wall time, and its CPU time: the user's plus the system's of it and every
+    process it waited for (its GL worker), which other tenants' load sways less."""
     shadertoy = str(Path(sys.executable).parent / "shadertoy")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([shadertoy, *args], check=True, capture_output=True, env=env)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def _median_ratio(runs: dict[str, list[float]], a: str, b: str) -> float:
@@ -131,6 +138,7 @@ def bench_commands(tmp: Path, pairs: int = 7) -> dict:
     base = ["render", str(SHADER), "--size", f"{SIZE[0]}x{SIZE[1]}", "--frames", str(FRAMES)]
     variants = {"single": [], "workers1": ["--workers", "1"], "workers2": ["--workers", "2"]}
     runs: dict[str, list[float]] = {k: [] for k in variants}
+    cpu: dict[str, list[float]] = {k: [] for k in variants}
     load = [_load()]
     for rnd in range(pairs + 1):  # the first round warms the page cache and bytecode
         for name, extra in variants.items():
@@ -138,9 +146,10 @@ def bench_commands(tmp: Path, pairs: int = 7) -> dict:
             out.mkdir(exist_ok=True)
             for p in out.glob("*.png"):
                 p.unlink()
-            dt = _command(base + ["-o", str(out / "%04d.png")] + extra, env)
+            dt, cpu_s = _command(base + ["-o", str(out / "%04d.png")] + extra, env)
             if rnd:
                 runs[name].append(dt)
+                cpu[name].append(cpu_s)
     load.append(_load())
     same = all(frames == _frames(tmp / "cmd-single") for frames in
                (_frames(tmp / "cmd-workers1"), _frames(tmp / "cmd-workers2")))
@@ -151,7 +160,8 @@ def bench_commands(tmp: Path, pairs: int = 7) -> dict:
                                                                     runs["single"])),
                                          max(x / y for x, y in zip(runs["workers1"],
                                                                    runs["single"]))],
-            "workers2_vs_workers1": _median_ratio(runs, "workers2", "workers1")}
+            "workers2_vs_workers1": _median_ratio(runs, "workers2", "workers1"),
+            "cpu_s": cpu, "workers1_vs_single_cpu": _median_ratio(cpu, "workers1", "single")}
 
 
 def _frames(folder: Path) -> dict[str, bytes]:
