@@ -213,11 +213,18 @@ def test_a_big_still_is_tiled_by_the_farm_itself(cluster, client, shader_file, t
     monkeypatch.setattr(plan, "MIN_BAND_ROWS", 8)
     p = str(shader_file(DETAIL))
     opts = dict(size=(64, 36), time=0.4, ssaa=2)
-    run_render(RenderJob(p, str(tmp_path / "one.png"), **opts))
-    tasks = farm_tasks(client, RenderJob(p, str(tmp_path / "farm.png"), **opts,
-                                         cluster=cluster.scheduler_address))
+    one: list = []
+    run_render(RenderJob(p, str(tmp_path / "one.png"), **opts),
+               progress=lambda *a: one.append(a))
+    farm: list = []
+    with distributed.get_task_stream(client=client) as ts:
+        run_render(RenderJob(p, str(tmp_path / "farm.png"), **opts,
+                             cluster=cluster.scheduler_address),
+                   progress=lambda *a: farm.append(a))
+    tasks = [t for t in ts.data if str(t["key"]).startswith("shadertoy-0")]
     assert len(tasks) == 4  # bands of 8 rows or more, 36 // 8 = 4 of them (9 rows each)
     assert (tmp_path / "farm.png").read_bytes() == (tmp_path / "one.png").read_bytes()
+    assert farm == one == [(0, 1), (1, 1)]  # a still's progress, tiled or not
     assert plan.auto_tile(load_path(Path(p)), (64, 36), plan.RenderOptions(), 2) is None  # at 1x
 
 
@@ -300,6 +307,31 @@ def test_a_killed_worker_leaves_the_output_complete_and_identical(cluster, clien
                    for q in killed[1:] if q)
 
 
+def test_workers_report_progress_on_one_topic_marked_with_each_render(cluster, client,
+                                                                     shader_file, tmp_path):
+    """On a cluster of worker processes, progress moves while a chunk is drawn (the tasks'
+    Dask events cross the scheduler), and every render's events go on one topic, each marked
+    with its render's token: a scheduler keeps every topic it has seen, so a topic a render
+    would grow a long-lived scheduler render after render."""
+    from shadertoy_cli.farm.tasks import PROGRESS_TOPIC
+
+    p = shader_file(SLOW)
+    calls: list[list[int]] = []
+    for k in range(2):
+        seen: list[int] = []
+        run_render(RenderJob(str(p), str(tmp_path / f"{k}-%02d.png"), size=(320, 180),
+                             frames=24, cluster=cluster.scheduler_address, chunk=24),
+                   progress=lambda done, total: seen.append(done))
+        calls.append(seen)
+    for seen in calls:  # one chunk of 24 frames, yet counts between 0 and 24 came
+        assert seen[0] == 0 and seen[-1] == 24 and seen == sorted(set(seen))
+        assert [d for d in seen if 0 < d < 24], seen
+    ours = {t for t in client.get_events() if str(t).startswith("shadertoy")}
+    assert ours == {PROGRESS_TOPIC}
+    plans = {msg["plan"] for _, msg in client.get_events(PROGRESS_TOPIC)}
+    assert len(plans) >= 2
+
+
 def test_a_compile_error_is_reported_once(cluster, shader_file, tmp_path):
     bad = shader_file("void mainImage(out vec4 c, in vec2 f) {\n  c = vec4(nope);\n}\n", "bad.glsl")
     out = tmp_path / "out"
@@ -354,8 +386,8 @@ def test_workers_starts_and_stops_a_local_cluster(shader_file, tmp_path):
 
 
 def test_one_local_worker_runs_in_this_process(shader_file, tmp_path, monkeypatch):
-    """--workers 1: the Dask worker in this process (no worker process, no socket), drawing with
-    this process's GL worker; the frames are those of one process."""
+    """--workers 1: the Dask worker in this process (no worker process), drawing with this
+    process's GL worker; the frames are those of one process."""
     import shadertoy_cli.farm.cluster as cluster_mod
     from shadertoy_cli.render import worker as api
 
@@ -420,6 +452,36 @@ def test_progress_moves_frame_by_frame_while_one_chunk_is_drawn(shader_file, tmp
     assert all(total == 12 and main for _, total, main in seen)
     assert frames_in(one) == {p.name: p.read_bytes() for p in sorted(tmp_path.glob("*.png"))}
 
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_local_cluster_listens_on_this_machine_only_and_says_nothing(workers):
+    """Dask starts HTTP servers even without a dashboard: in process (on its in-process
+    transport) they listened on every interface, the scheduler's at 8787, warning on stderr
+    when something there had that port (a notebook's Dask dashboard). With 8787 taken, a
+    local cluster's listening sockets are all on 127.0.0.1, none at 8787, and it warns of
+    nothing."""
+    import warnings
+
+    from shadertoy_cli.farm.cluster import open_client
+
+    with contextlib.ExitStack() as stack:
+        taken = stack.enter_context(socket.socket())
+        taken.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        with contextlib.suppress(OSError):  # else something else has it: the same test
+            taken.bind(("0.0.0.0", 8787))
+            taken.listen()
+        caught = stack.enter_context(warnings.catch_warnings(record=True))
+        warnings.simplefilter("always")
+        client = stack.enter_context(open_client(None, workers))
+        assert client.submit(sum, [1, 2]).result() == 3
+        ours = {os.getpid()} | set(client.run(os.getpid).values())
+        listening = [c.laddr for pid in ours
+                     for c in psutil.Process(pid).net_connections("inet")
+                     if c.status == psutil.CONN_LISTEN
+                     and not (pid == os.getpid() and c.fd == taken.fileno())]
+    assert listening and all(a.ip == "127.0.0.1" and a.port != 8787 for a in listening), listening
+    assert not [str(w.message) for w in caught if "in use" in str(w.message)]
 
 
 def test_sigterm_stops_a_one_worker_render_at_once(shader_file, tmp_path):

@@ -126,7 +126,8 @@ class BitrateType(click.ParamType):
 @cluster_options("the frames")
 @click.option("--chunk", type=click.IntRange(min=1),
               help="Frames per task with --cluster/--workers (default: about 4 tasks per "
-                   "worker, at most 16 frames each).")
+                   "worker, at most 16 frames each; one local worker draws a sequence in "
+                   "chunks of up to 256 MiB of pixels).")
 def render(shader: str, output: str, size: Any, time_: float | None, frame: int | None,
            fps: float | None, start: float | None, duration: float | None,
            nframes: int | tuple[int, int] | None, shard: tuple[int, int] | None, mouse: Any,

@@ -16,6 +16,8 @@ from shadertoy_cli.farm import require_dask
 CONNECT_TIMEOUT = 10.0
 #: Dask's default scheduler port, for an address given without one.
 DEFAULT_PORT = 8786
+#: Where a local cluster's servers listen: this machine only, on a port the system picks.
+LOOPBACK_ANY_PORT = "127.0.0.1:0"
 
 
 def check_reachable(address: str, timeout: float = 5.0) -> None:
@@ -64,7 +66,7 @@ def direct_to_workers() -> bool:
 #: in-process cluster (which has neither a dashboard nor other workers): the worker's
 #: statistical profiler (a sample of the task thread's stack every 10 ms), the scheduler's and
 #: worker's system monitors (psutil every 0.5 s), the event loop's health check (every 20 ms;
-#: it only logs, and the logs are silenced), work stealing (every 100 ms, with nowhere to
+#: it only logs, and the logs are silenced), work stealing (every second, with nowhere to
 #: steal to) and the memory monitor's pace (every 100 ms; it still pauses and spills, once a
 #: second). On the event loop this process shares, they cost 0.53-0.76 s of CPU in a
 #: 120-frame render; the first two off, 0.15-0.18 s; all of them, 0.06-0.07 s (CPU time of
@@ -93,7 +95,8 @@ def in_process(workers: int | None) -> bool:
 def open_client(address: str | None = None, workers: int | None = None) -> Iterator[Any]:
     """A Dask client for ``address``, or for a local cluster of ``workers`` (one thread each)
     that is closed with it: one worker runs in this process (:func:`in_process`, talking over
-    Dask's in-process transport, no socket), several run as processes on 127.0.0.1 only."""
+    Dask's in-process transport), several run as processes; a local cluster listens on
+    127.0.0.1 only."""
     distributed = require_dask("--workers" if address is None else "--cluster")
     if address is not None:
         check_reachable(address)
@@ -114,7 +117,7 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
     before = _children()
     cluster = distributed.LocalCluster(
         n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-        dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL, env=local_env(n))
+        dashboard_address=LOOPBACK_ANY_PORT, silence_logs=logging.CRITICAL, env=local_env(n))
     try:
         with distributed.Client(cluster, set_as_default=False,
                                 direct_to_workers=direct_to_workers()) as client:
@@ -126,9 +129,14 @@ def open_client(address: str | None = None, workers: int | None = None) -> Itera
 
 @contextlib.contextmanager
 def _in_process_cluster(distributed: Any) -> Iterator[Any]:
-    """A scheduler and one one-thread worker in this process, on Dask's in-process transport
-    (nothing listens on any socket), without a dashboard, nor the diagnostics only a dashboard
-    shows (:data:`QUIET`)."""
+    """A scheduler and one one-thread worker in this process, on Dask's in-process transport,
+    without a dashboard, nor the diagnostics only a dashboard shows (:data:`QUIET`).
+
+    The scheduler and the worker each start an HTTP server all the same (Dask's health and
+    metrics routes), which, on the in-process transport, would listen on every interface, the
+    scheduler's at port 8787 (or, with a warning on stderr, elsewhere when something has it,
+    as a notebook's Dask dashboard does): both listen on 127.0.0.1, on a port the system
+    picks."""
     import dask
 
     from shadertoy_cli.render import worker as gl_workers
@@ -136,7 +144,8 @@ def _in_process_cluster(distributed: Any) -> Iterator[Any]:
     with dask.config.set(QUIET):  # read when the scheduler and worker are made
         cluster = distributed.LocalCluster(
             n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
-            silence_logs=logging.CRITICAL)
+            scheduler_kwargs={"dashboard_address": LOOPBACK_ANY_PORT},
+            worker_dashboard_address=LOOPBACK_ANY_PORT, silence_logs=logging.CRITICAL)
     try:
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client

@@ -8,8 +8,8 @@ thread) is in flight, so a client slower than the workers (encoding a GIF, say) 
 them pile up every frame of the render in memory.
 
 Progress is counted from the workers' own reports (:class:`~shadertoy_cli.farm.tasks.Drawn`,
-on a Dask event topic of the plan's own), not from the chunks that have come back, so it moves
-frame by frame while a chunk is drawn.
+Dask events marked with the plan's token), not from the chunks that have come back, so it
+moves frame by frame while a chunk is drawn.
 
 A worker that dies mid-task is Dask's to handle: the scheduler runs its tasks again on another
 worker (up to ``distributed.scheduler.allowed-failures`` times, 3 by default). Every frame is a
@@ -33,7 +33,8 @@ import numpy as np
 from shadertoy_cli.errors import ClusterError, ShadertoyError
 from shadertoy_cli.farm.plan import (FarmPlan, RenderOptions, auto_tile, one_worker_chunk, plan,
                                      plan_tiles)
-from shadertoy_cli.farm.tasks import ChunkResult, Drawn, frames_of, render_chunk, state_of
+from shadertoy_cli.farm.tasks import (PROGRESS_TOPIC, ChunkResult, Drawn, frames_of,
+                                     render_chunk, state_of)
 from shadertoy_cli.media.output import SequenceWriter
 from shadertoy_cli.render import tiles
 from shadertoy_cli.render.plan import needs_history
@@ -80,8 +81,9 @@ class _Progress:
     on Dask's event loop thread) and the chunks that came back, reported to ``progress`` on the
     client's own thread, never going back (a chunk retried elsewhere starts again at 0)."""
 
-    def __init__(self, farm_plan: FarmPlan, progress: Callable[[int, int], None] | None):
-        self.progress = progress
+    def __init__(self, farm_plan: FarmPlan, token: str,
+                 progress: Callable[[int, int], None] | None):
+        self.progress, self.token = progress, token
         self.total = sum(c.outputs // c.options.motion_blur for c in farm_plan.chunks)
         self.drawn: dict[int, int] = {}
         self.shown = 0
@@ -90,7 +92,7 @@ class _Progress:
     def on_event(self, event: Any) -> None:
         """Dask's handler for the topic: an event is ``(timestamp, message)``."""
         d = Drawn.from_event(event[1] if isinstance(event, tuple) else event)
-        if d is not None:
+        if d is not None and d.plan == self.token:  # not another render's on the scheduler
             self.drawn[d.chunk] = d.frames
             self.wake.put(None)
 
@@ -123,8 +125,7 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
     total)`` the frames drawn so far, as the workers draw them."""
     chunks = farm_plan.chunks
     token = uuid.uuid4().hex[:8]
-    topic = f"shadertoy-progress-{token}"
-    counter = _Progress(farm_plan, progress)
+    counter = _Progress(farm_plan, token, progress)
     # (chunk, its index, the future whose result comes to the client, the task's own future)
     pending: collections.deque = collections.deque()
     states: dict[int, Any] = {}  # chunk index -> future of its end state, for the next chunk
@@ -138,7 +139,7 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
         key = f"shadertoy-{i:05d}-{token}"
         prev = states.pop(i - 1) if c.chained else None
         task = client.submit(render_chunk, c, prev, key=key,
-                             topic=topic if progress is not None else None, index=i)
+                             plan=token if progress is not None else None, index=i)
         result = task
         if c.keep_state and i + 1 < len(chunks):  # the state goes on to the next chunk
             states[i] = client.submit(state_of, task, key=f"shadertoy-state-{i:05d}-{token}")
@@ -146,7 +147,7 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
         pending.append((c, i, result, task))
 
     if progress is not None:
-        client.subscribe_topic(topic, counter.on_event)
+        client.subscribe_topic(PROGRESS_TOPIC, counter.on_event)
         progress(0, counter.total)
     try:
         while submitted < len(chunks) or pending:
@@ -176,7 +177,7 @@ def run_plan(client: Any, farm_plan: FarmPlan, *, final_state: list | None = Non
             client.cancel(left)
         if progress is not None:
             with contextlib.suppress(Exception):  # a client already closed has no topics
-                client.unsubscribe_topic(topic)
+                client.unsubscribe_topic(PROGRESS_TOPIC)
 
 
 class EncodedSequenceWriter(SequenceWriter):
@@ -251,13 +252,17 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
         workers = job.workers or worker_threads(client)
         tile = (auto_tile(shader, r.size, options, workers)
                 if encode is None and r.run.outputs == job.motion_blur else None)
-        if tile is not None:
+        if tile is not None:  # a still: progress (0, 1) and (1, 1), as from one process
+            if progress is not None:
+                progress(0, 1)
             yield _whole(client, r, plan_tiles(shader, r.size, r.run, options,
                                                tiles.plan_tiles(r.size, tile, job.ssaa,
                                                                 job.ssaa_filter),
                                                state=r.resume,
                                                keep_last_state=final_state is not None),
                          final_state)
+            if progress is not None:
+                progress(1, 1)
             return
         farm_plan = plan(shader, r.size, r.run, options, workers=workers,
                          chunk=chunk_for(job, r, encode), segments=segments,

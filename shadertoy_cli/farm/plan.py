@@ -44,7 +44,8 @@ MIN_BAND_ROWS = 64
 
 
 #: One local worker (``--workers 1``) has no load to balance: a sequence's frames go in as few
-#: chunks as hold at most this many bytes of pixels each (a window of two is held at once).
+#: chunks as hold at most this many bytes of pixels each, or :data:`MAX_CHUNK` frames where
+#: that is more (a window of two chunks is held at once).
 #: Each chunk restarts the GL worker's pipeline (a compile, then the first frame's latency and
 #: the last frame's encode with the GL worker idle): ~30-50 ms a chunk here. Progress does not
 #: wait for a chunk to end: its task reports the frames it has drawn (farm/tasks.py).
@@ -53,8 +54,9 @@ ONE_WORKER_CHUNK_BYTES = 256 << 20
 
 def one_worker_chunk(outputs: int, size: tuple[int, int], float_output: bool) -> int:
     """Frames per task for one local worker drawing a sequence (whose worker-encoded files
-    the client only writes): all of them, in as many chunks as keep each within
-    :data:`ONE_WORKER_CHUNK_BYTES` (never fewer than :data:`MAX_CHUNK` frames a chunk). Not
+    the client only writes): all of them, in as few chunks of about equal size as keep each
+    within :data:`ONE_WORKER_CHUNK_BYTES`, though a chunk may always hold :data:`MAX_CHUNK`
+    frames, as a cluster's does (16 frames of 3840x2160 RGBA8 are 506 MiB). Not
     for other outputs: a GIF or video is encoded on the client, in order, so a larger last
     chunk leaves more of that encode after the last draw."""
     frame_bytes = size[0] * size[1] * (16 if float_output else 4)

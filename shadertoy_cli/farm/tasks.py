@@ -33,34 +33,42 @@ _GL_LOCK = threading.Lock()
 PROGRESS_EVERY_S = 0.25
 
 
+#: The Dask event topic of every render's progress. One for all: a scheduler keeps each topic
+#: it has seen, with its last events (``distributed.admin.low-level-log-length``, 1000), for
+#: as long as it runs, so a topic per render would grow a shared scheduler by ~0.3 MB a render.
+PROGRESS_TOPIC = "shadertoy-progress"
+
+
 @dataclass(frozen=True)
 class Drawn:
-    """A task's message while it runs: ``frames`` of the frames chunk ``chunk`` sends back are
-    drawn. It travels as a Dask event (:meth:`to_event`: events must be msgpack data)."""
+    """A task's message while it runs: ``frames`` of the frames that chunk ``chunk`` of the
+    plan ``plan`` (a token of the render's own) sends back are drawn. It travels as a Dask
+    event on :data:`PROGRESS_TOPIC` (:meth:`to_event`: events must be msgpack data)."""
 
+    plan: str
     chunk: int
     frames: int
 
-    def to_event(self) -> dict[str, int]:
-        return {"chunk": self.chunk, "frames": self.frames}
+    def to_event(self) -> dict[str, Any]:
+        return {"plan": self.plan, "chunk": self.chunk, "frames": self.frames}
 
     @classmethod
     def from_event(cls, msg: Any) -> Drawn | None:
-        """The message of an event on a plan's topic, or None for anything else."""
+        """The message of an event on :data:`PROGRESS_TOPIC`, or None for anything else."""
         try:
-            return cls(int(msg["chunk"]), int(msg["frames"]))
+            return cls(str(msg["plan"]), int(msg["chunk"]), int(msg["frames"]))
         except (TypeError, KeyError, ValueError):
             return None
 
 
 class _Reporter:
-    """Sends :class:`Drawn` for one task on ``topic``, at most every :data:`PROGRESS_EVERY_S`
-    (nothing outside a Dask worker, or without a topic)."""
+    """Sends :class:`Drawn` for chunk ``chunk`` of plan ``plan``, at most every
+    :data:`PROGRESS_EVERY_S` (nothing outside a Dask worker, or without a plan)."""
 
-    def __init__(self, topic: str | None, chunk: int):
-        self.topic, self.chunk, self.last = topic, chunk, time.monotonic()
+    def __init__(self, plan: str | None, chunk: int):
+        self.plan, self.chunk, self.last = plan, chunk, time.monotonic()
         self.worker: Any = None
-        if topic is not None:
+        if plan is not None:
             from distributed import get_worker
 
             try:
@@ -74,7 +82,8 @@ class _Reporter:
             now = time.monotonic()
             if self.worker is not None and now - self.last >= PROGRESS_EVERY_S:
                 self.last = now
-                self.worker.log_event(self.topic, Drawn(self.chunk, n).to_event())
+                assert self.plan is not None
+                self.worker.log_event(PROGRESS_TOPIC, Drawn(self.plan, self.chunk, n).to_event())
 
 
 @dataclass(frozen=True)
@@ -101,13 +110,13 @@ def _prepare_process() -> None:
     import moderngl  # noqa: F401
 
 
-def render_chunk(chunk: Chunk, state: Any = None, *, topic: str | None = None,
+def render_chunk(chunk: Chunk, state: Any = None, *, plan: str | None = None,
                  index: int = 0) -> ChunkResult:
     """Draw ``chunk``'s frames, starting from ``chunk.state``, else ``state`` (the end state of
     the chunk before it in a chain), else frame 0. Each frame sent back is its sub-frames'
     average (``--motion-blur``) filtered down (``--ssaa``), as one process makes it; a tile's
-    chunk sends back its tile alone. With a ``topic``, the frames drawn so far are reported on
-    it as :class:`Drawn` for chunk ``index`` of the plan."""
+    chunk sends back its tile alone. With a ``plan`` token, the frames drawn so far are
+    reported as :class:`Drawn` for chunk ``index`` of that plan."""
     from shadertoy_cli.render import motion_blur, supersample
     from shadertoy_cli.render.api import iter_frames
     from shadertoy_cli.render.tiles import draw_tile
@@ -133,7 +142,7 @@ def render_chunk(chunk: Chunk, state: Any = None, *, topic: str | None = None,
         drawn = iter_frames(chunk.shader, big, chunk.run, **kw)
         drawn = motion_blur.average(drawn, o.motion_blur)
         drawn = supersample.downsample_frames(drawn, o.ssaa, o.ssaa_filter)
-        drawn = _Reporter(topic, index).counted(drawn)
+        drawn = _Reporter(plan, index).counted(drawn)
         if chunk.encode:  # each frame encoded while the GL worker draws the next
             encoder = _FileBytes(Path(tmp) / f"frame{chunk.encode}")
             with encoder:

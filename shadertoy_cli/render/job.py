@@ -99,7 +99,8 @@ class RenderJob:
     cluster: str | None = None
     #: start a local Dask cluster of this many worker processes
     workers: int | None = None
-    #: frames per farm task (default: about four tasks per worker, at most 16 frames each)
+    #: frames per farm task (default: about four tasks per worker, at most 16 frames each; for
+    #: a sequence on one local worker, chunks of up to 256 MiB of pixels: farm/gather.chunk_for)
     chunk: int | None = None
 
     @property
