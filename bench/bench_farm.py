@@ -43,7 +43,8 @@ def _cluster(workers: int, threads: str | None):
 
 
 def _render(out: Path, **farm) -> float:
-    from shadertoy_cli.render.job import RenderJob, run_render
+    from shadertoy_cli.render.job import RenderJob
+    from shadertoy_cli.render.runner import run_render
 
     for p in out.glob("*.png"):
         p.unlink()

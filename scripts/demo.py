@@ -11,7 +11,8 @@ from pathlib import Path
 
 from shadertoy_cli.chapters import list_chapters
 from shadertoy_cli.errors import ShadertoyError
-from shadertoy_cli.render.job import RenderJob, run_render
+from shadertoy_cli.render.job import RenderJob
+from shadertoy_cli.render.runner import run_render
 
 
 def main(out: Path) -> int:

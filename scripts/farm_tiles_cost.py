@@ -37,7 +37,8 @@ def main() -> None:
 
     from shadertoy_cli.farm import plan
     from shadertoy_cli.render import tiles
-    from shadertoy_cli.render.job import RenderJob, run_render
+    from shadertoy_cli.render.job import RenderJob
+    from shadertoy_cli.render.runner import run_render
     from shadertoy_cli.shader import load_shader
 
     threads = str(max(1, (os.cpu_count() or 1) // args.workers))

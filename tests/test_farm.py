@@ -22,7 +22,8 @@ import distributed  # the [cluster] extra: the test extra brings it, so these al
 
 from shadertoy_cli.cli import cli
 from shadertoy_cli.media.output import read_image
-from shadertoy_cli.render.job import RenderJob, run_render
+from shadertoy_cli.render.job import RenderJob
+from shadertoy_cli.render.runner import run_render
 from shadertoy_cli.shader import load_path
 
 ROOT = Path(__file__).resolve().parent.parent

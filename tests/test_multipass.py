@@ -11,7 +11,8 @@ import pytest
 from shadertoy_cli import errors
 from shadertoy_cli.frame import FrameInputs, single_frame, timeline
 from shadertoy_cli.media.textures import write_volume
-from shadertoy_cli.render.job import RenderJob, resolve, run_render
+from shadertoy_cli.render.job import RenderJob, resolve
+from shadertoy_cli.render.runner import run_render
 from shadertoy_cli.manifest import KeyEvent, MouseEvent
 from shadertoy_cli.media.output import read_image, write_still
 from shadertoy_cli.render.api import iter_frames, render_frame

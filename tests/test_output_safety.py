@@ -193,9 +193,9 @@ def test_an_interrupted_sequence_leaves_the_folder_as_it_was(tmp_path, monkeypat
     for i in range(3):  # an older run's frames
         write_still(out / f"{i:04d}.png", np.full((2, 2, 4), i, np.uint8))
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    from shadertoy_cli.render import job
+    from shadertoy_cli.render import runner
 
-    real = job.iter_frames
+    real = runner.iter_frames
 
     def interrupted(*a, **k):
         for i, arr in enumerate(real(*a, **k)):
@@ -203,7 +203,7 @@ def test_an_interrupted_sequence_leaves_the_folder_as_it_was(tmp_path, monkeypat
                 raise KeyboardInterrupt  # Ctrl-C after four frames
             yield arr
 
-    monkeypatch.setattr(job, "iter_frames", interrupted)
+    monkeypatch.setattr(runner, "iter_frames", interrupted)
     r = run("render", str(s), "-o", str(out / "%04d.png"), "--frames", "8", "--size", "4x4")
     assert (r.exit_code, r.output) == (130, "interrupted\n")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no temp files either

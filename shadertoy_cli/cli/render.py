@@ -1,4 +1,5 @@
-"""``shadertoy render`` and ``shadertoy info``: thin wrappers over :mod:`shadertoy_cli.render.job`."""
+"""``shadertoy render`` and ``shadertoy info``: thin wrappers over :mod:`shadertoy_cli.render.job`
+and :mod:`shadertoy_cli.render.runner`."""
 
 from __future__ import annotations
 
@@ -146,7 +147,7 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
     output are made when its first file is written. The files written are listed on stdout,
     one a line (nothing else goes there; with -o - only the frames do).
     """
-    from shadertoy_cli.render import job as jobs
+    from shadertoy_cli.render import job as jobs, runner
     from shadertoy_cli.farm.cluster import in_process
     from shadertoy_cli.render.worker import warm_up
 
@@ -180,7 +181,7 @@ def render(shader: str, output: str, size: Any, time_: float | None, frame: int 
         state_every=state_every, resume_state=resume_state, cluster=cluster, workers=workers,
         chunk=chunk,
     )
-    written = jobs.run_render(job, progress=Progress(sys.stderr), stdout=sys.stdout.buffer,
+    written = runner.run_render(job, progress=Progress(sys.stderr), stdout=sys.stdout.buffer,
                               note=lambda text: click.echo(text, err=True))
     for path in written:  # on stdout, so they can be piped (empty for -o -)
         click.echo(path)
@@ -220,7 +221,7 @@ class Progress:
 @click.command(context_settings=CONTEXT_SETTINGS)
 def info() -> None:
     """Print the GL, glslang and OpenImageIO versions: what a bug report needs."""
-    from shadertoy_cli.render import job as jobs
+    from shadertoy_cli.render import runner
 
-    for key, value in jobs.environment_info().items():
+    for key, value in runner.environment_info().items():
         click.echo(f"{key}: {value}")
