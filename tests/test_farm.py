@@ -416,6 +416,28 @@ def test_one_local_worker_runs_in_this_process(shader_file, tmp_path, monkeypatc
     assert api._shared is not None and api._shared.alive()  # the GL worker kept, as one process
     assert all_gone(before), f"processes left running: {describe(started_since(before))}"
 
+def test_one_local_worker_from_a_script_without_a_main_guard(shader_file, tmp_path):
+    """The library's run_render(workers=1) in a plain script: the GL worker is forked before
+    Dask starts (the task imports moderngl, after which it could only be spawned, re-running
+    the script: found by hand, "the GL worker process exited with status 1")."""
+    import subprocess
+
+    p = shader_file(WAVES)
+    script = tmp_path / "farm_script.py"
+    script.write_text(
+        "from shadertoy_cli.render.job import RenderJob\n"
+        "from shadertoy_cli.render.runner import run_render\n"
+        f"for name, workers in (('farm', 1), ('one', None)):\n"
+        f"    run_render(RenderJob({str(p)!r}, {str(tmp_path)!r} + f'/{{name}}%02d.png',\n"
+        "                         size=(16, 8), frames=4, workers=workers))\n")
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       timeout=120, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    for n in range(4):
+        assert (tmp_path / f"farm{n:02d}.png").read_bytes() == \
+            (tmp_path / f"one{n:02d}.png").read_bytes()
+
+
 def test_progress_moves_frame_by_frame_while_one_chunk_is_drawn(shader_file, tmp_path,
                                                                  monkeypatch):
     """A task reports the frames it has drawn (a Dask event), so progress moves before its
