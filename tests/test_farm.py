@@ -136,6 +136,23 @@ def test_a_gif_gathered_in_order(cluster, shader_file, tmp_path):
     assert farm == one
 
 
+@pytest.mark.parametrize("name", ["v.mp4", "v.webm"])
+def test_a_video_with_its_soundtrack_gathered_in_order(cluster, shader_file, tmp_path, name):
+    """A video is written by the client from the workers' frames, in order, with the Sound
+    pass as its soundtrack (drawn on the client's GL worker): the same file, byte for byte,
+    as one process writes (video files are byte-reproducible: tests/test_reproducible.py)."""
+    import av
+
+    sound = ROOT / "shaders" / "sound"
+    one, farm, _ = single_and_farm(sound, tmp_path, name, cluster.scheduler_address,
+                                   "--size", "32x18", "--frames", "12", chunk=3)
+    assert farm == one
+    with av.open(str(tmp_path / "farm" / name)) as f:
+        assert [s.type for s in f.streams] == ["video", "audio"]
+        assert f.streams.video[0].frames in (0, 12)  # (WebM does not say; MP4 does)
+        assert sum(1 for _ in f.decode(video=0)) == 12
+
+
 def test_float_frames_keep_their_values(cluster, shader_file, tmp_path):
     p = shader_file(WAVES)
     one, farm, _ = single_and_farm(p, tmp_path, "f%02d.exr", cluster.scheduler_address,

@@ -381,3 +381,52 @@ def test_statements_nested_too_deep_are_st012(tmp_path, opener, closer, ok, bad)
         return MAIN % ("o = vec4(0.0);\n" + opener * n + "o += vec4(0.1); " + closer * n)
     assert codes(lint_code(tmp_path, code(ok))) == []
     assert codes(lint_code(tmp_path, code(bad))) == ["ST012"]
+
+
+SEQUENCE_SNIPPETS = [  # a comma operator in every place sequences() reads one
+    "float x = (up(), 1.0);", "float x = ((up()), 1.0);", "float x = 1.0 + (up(), 2.0);",
+    "if ((up(), g > 1.0)) g = 0.0;", "for (int i = 0; i < 2; i++, up()) g += 1.0;",
+    "for (up(), g = 0.0; g < 2.0; g++) {}", "while ((up(), g < 2.0)) {}",
+    "float a[2] = float[2](1., 2.); float x = (a, 1.0);", "return (up(), 1.0);",
+    "A s = A(float[2](1., 2.)); float x = (s, 1.0);", "float x = -(up(), 1.0);",
+    "float x = 2.0 (up(), 1.0);", "float x = vec2(1)[0] + (up()\n,\n1.0);",
+]
+
+
+@pytest.mark.parametrize("snippet", SEQUENCE_SNIPPETS)
+def test_the_typers_text_gates_pass_every_comma_operator(snippet):
+    """ST016/ST017 make the typer (a tokenization of the whole pass) only where a gate read
+    from the text says they could find something: each gate passes whatever the typer finds."""
+    from shadertoy_cli.checks import typed
+    from shadertoy_cli.checks.analysis import Analysis
+
+    a = Analysis(Pass("Image", PassKind.IMAGE, STRUCT + MAIN % snippet))
+    found = typed.sequences(typed.Typer(a))
+    if "2.0 (" not in snippet:  # (a number before `(`: glslang's error, the gate's concern)
+        assert found, snippet
+    assert typed.may_have_odd_operands(a.active) and typed.may_have_sequences(a.active)
+
+
+def test_the_typers_text_gates_hold_on_every_shader_here_and_skip_most():
+    from shadertoy_cli.checks import typed
+    from shadertoy_cli.checks.analysis import Analysis
+
+    root = Path(__file__).resolve().parent.parent
+    files = [p for pattern in ("chapters/*/*.glsl", "shaders/**/*.glsl", "tests/lint_corpus/**/*.glsl",
+                               "tools/webgl/**/*.glsl")
+             for p in sorted(root.glob(pattern))]
+    assert len(files) > 80
+    skipped = 0
+    for f in files:
+        a = Analysis(Pass("Image", PassKind.IMAGE, f.read_text(encoding="utf-8", errors="replace")))
+        typer = typed.Typer(a)
+        odd = typed.may_have_odd_operands(a.active)
+        if typed.sequences(typer):
+            assert odd and typed.may_have_sequences(a.active), f
+        if typed.ternaries(typer):
+            assert odd, f
+        skipped += not (odd and typed.may_have_sequences(a.active))
+    assert skipped > len(files) // 2  # the point: most passes never make a typer for ST017
+    # plain calls, constructors and function headers hold no comma operator
+    assert not typed.may_have_sequences("vec3 f(float a, float b) { return vec3(a, b, max(a, b)); }"
+                                        " float g = m[1](2.0, 3.0);")

@@ -324,6 +324,77 @@ def ternaries(typer: Typer) -> list[tuple[int, str]]:
     return out
 
 
+_VOID_FUNCTION_RE = re.compile(r"\bvoid\s+([A-Za-z_]\w*)\s*\(")
+
+
+def may_have_odd_operands(code: str) -> bool:
+    """Whether an operand in ``code`` (a pass's ``active`` text) could be a struct, an array
+    or void, the types :func:`ternaries` and :func:`sequences` look for, judged from the text
+    alone (so the :class:`Typer` is made only where one could be): the typer takes a struct
+    from a ``struct`` declaration, an array from ``[``, void from a call of a function
+    declared ``void`` (``mainImage``, named once, is never one)."""
+    if "struct" in code or "[" in code:
+        return True
+    return any(code.count(name) > 1 for name in _VOID_FUNCTION_RE.findall(code))
+
+
+_ID_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_")
+_SPACE = frozenset(" \t\r\n\f\v")
+_BRACKET_RE = re.compile(r"[()\[\]{},]")
+
+
+def may_have_sequences(code: str) -> bool:
+    """Whether :func:`sequences` could find anything in ``code`` (a pass's ``active`` text),
+    judged from the text alone, so the :class:`Typer` (which tokenizes the whole pass: ~3 ms,
+    twice what glslang takes to compile it) is made only where it could. A superset of the
+    parentheses it reads: every ``(`` not after ``]`` or an identifier (a control keyword
+    aside), holding a comma outside any inner bracket."""
+    if "," not in code:
+        return False
+    find = code.find
+    i = find("(")
+    while i != -1:
+        k = i - 1
+        while k >= 0 and code[k] in _SPACE:
+            k -= 1
+        grouping = True
+        if k >= 0 and code[k] == "]":
+            grouping = False
+        elif k >= 0 and code[k] in _ID_CHARS:
+            s = k
+            while s > 0 and code[s - 1] in _ID_CHARS:
+                s -= 1
+            word = code[s:k + 1]  # an identifier, unless a number ends there
+            grouping = word in _CONTROL or not (word[0].isalpha() or word[0] == "_")
+        if grouping:
+            comma = find(",", i + 1)
+            if comma == -1:
+                return False  # no comma after this one: none in any later either
+            close = find(")", i + 1)
+            if close == -1 or comma < close or any(find(b, i + 1, close) != -1 for b in "([{"):
+                if _comma_inside(code, i):
+                    return True
+        i = find("(", i + 1)
+    return False
+
+
+def _comma_inside(code: str, i: int) -> bool:
+    """Whether the brackets opening at ``i`` hold a comma outside any inner bracket (or are
+    never closed: then, to be safe, yes)."""
+    level = 0
+    for m in _BRACKET_RE.finditer(code, i + 1):
+        c = m.group()
+        if c in "([{":
+            level += 1
+        elif c in ")]}":
+            if level == 0:
+                return False
+            level -= 1
+        elif level == 0:
+            return True
+    return True
+
+
 def sequences(typer: Typer) -> list[tuple[int, str]]:
     """(offset of ``,``, what) for each comma operator with a void, array or array-holding
     struct operand, in parentheses that are not a call's or a constructor's, and in ``for``

@@ -26,7 +26,7 @@ _CALL_RE = re.compile(r"([A-Za-z_]\w*)\s*\(")
 def ternary_operands(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     """`c ? a : b` whose operands are structs, arrays or void: ANGLE refuses them in WebGL
     (`ternary operator is not allowed for structures in ESSL 1.0 and webgl`), glslang accepts"""
-    if "?" not in a.active:
+    if "?" not in a.active or not typed.may_have_odd_operands(a.active):
         return
     for offset, what in typed.ternaries(typed.typer_of(a)):
         fix = ("call the functions in an if/else" if what == "void" else
@@ -40,8 +40,8 @@ def sequence_operands(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     """the comma operator (`(f(), x)`) with a void, array or array-holding struct operand:
     ANGLE refuses it (`sequence operator is not allowed for void, arrays, or structs containing
     arrays`), glslang accepts"""
-    if "," not in a.active or "(" not in a.active:
-        return
+    if not (typed.may_have_odd_operands(a.active) and typed.may_have_sequences(a.active)):
+        return  # (the typer only where it could find one)
     for offset, what in typed.sequences(typed.typer_of(a)):
         yield a.diag(offset, "error", f"the site rejects the comma operator with {what} as an "
                      "operand (WebGL2: `sequence operator is not allowed for void, arrays, or "
