@@ -404,7 +404,8 @@ def test_the_typers_text_gates_pass_every_comma_operator(snippet):
     found = typed.sequences(typed.Typer(a))
     if "2.0 (" not in snippet:  # (a number before `(`: glslang's error, the gate's concern)
         assert found, snippet
-    assert typed.may_have_odd_operands(a.active) and typed.may_have_sequences(a.active)
+    assert typed.may_have_odd_operands(a.active, any_struct=False)
+    assert typed.may_have_sequences(a.active)
 
 
 def test_the_typers_text_gates_hold_on_every_shader_here_and_skip_most():
@@ -420,11 +421,11 @@ def test_the_typers_text_gates_hold_on_every_shader_here_and_skip_most():
     for f in files:
         a = Analysis(Pass("Image", PassKind.IMAGE, f.read_text(encoding="utf-8", errors="replace")))
         typer = typed.Typer(a)
-        odd = typed.may_have_odd_operands(a.active)
+        odd = typed.may_have_odd_operands(a.active, any_struct=False)
         if typed.sequences(typer):
             assert odd and typed.may_have_sequences(a.active), f
         if typed.ternaries(typer):
-            assert odd, f
+            assert typed.may_have_odd_operands(a.active), f
         skipped += not (odd and typed.may_have_sequences(a.active))
     assert skipped > len(files) // 2  # the point: most passes never make a typer for ST017
     # plain calls, constructors and function headers hold no comma operator

@@ -324,16 +324,19 @@ def ternaries(typer: Typer) -> list[tuple[int, str]]:
     return out
 
 
-_VOID_FUNCTION_RE = re.compile(r"\bvoid\s+([A-Za-z_]\w*)\s*\(")
+#: (no ``\b`` before ``void``: it would cost the regex its fast search for the word, 50x here;
+#: a name found inside a longer word only makes the gate pass more often)
+_VOID_FUNCTION_RE = re.compile(r"void\s+([A-Za-z_]\w*)\s*\(")
 
 
-def may_have_odd_operands(code: str) -> bool:
+def may_have_odd_operands(code: str, *, any_struct: bool = True) -> bool:
     """Whether an operand in ``code`` (a pass's ``active`` text) could be a struct, an array
-    or void, the types :func:`ternaries` and :func:`sequences` look for, judged from the text
-    alone (so the :class:`Typer` is made only where one could be): the typer takes a struct
-    from a ``struct`` declaration, an array from ``[``, void from a call of a function
-    declared ``void`` (``mainImage``, named once, is never one)."""
-    if "struct" in code or "[" in code:
+    or void, the types :func:`ternaries` looks for, judged from the text alone (so the
+    :class:`Typer` is made only where one could be): the typer takes a struct from a
+    ``struct`` declaration, an array from ``[``, void from a call of a function declared
+    ``void`` (``mainImage``, named once, is never one). ``any_struct=False`` for
+    :func:`sequences`, to which a struct matters only if it holds an array: ``[`` again."""
+    if "[" in code or (any_struct and "struct" in code):
         return True
     return any(code.count(name) > 1 for name in _VOID_FUNCTION_RE.findall(code))
 

@@ -40,7 +40,8 @@ def sequence_operands(a: Analysis, ctx: Context) -> Iterator[Diagnostic]:
     """the comma operator (`(f(), x)`) with a void, array or array-holding struct operand:
     ANGLE refuses it (`sequence operator is not allowed for void, arrays, or structs containing
     arrays`), glslang accepts"""
-    if not (typed.may_have_odd_operands(a.active) and typed.may_have_sequences(a.active)):
+    if not (typed.may_have_odd_operands(a.active, any_struct=False)
+            and typed.may_have_sequences(a.active)):
         return  # (the typer only where it could find one)
     for offset, what in typed.sequences(typed.typer_of(a)):
         yield a.diag(offset, "error", f"the site rejects the comma operator with {what} as an "
