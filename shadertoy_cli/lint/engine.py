@@ -513,15 +513,17 @@ def lint_shaders(shaders: Sequence[Shader], *, jobs: int | None = None,
         # analysis, which takes as long as the compile)
         compiled_all = pool.submit(validator.run, [glslang.Unit(src) for src, _ in sources],
                                    max(1, jobs - 1))  # a core is left for our checks
-        link = [i for i, u in enumerate(units) if needs_link(u.analyses)]
-        linked = pool.submit(validator.run, [glslang.Unit(sources[i][0], True) for i in link],
-                             jobs) if link else None
         site: list[list[Diagnostic]] = []
         for sh, us in zip(shaders, per_shader):
             analyses = {u.pass_.name: u.analyses[-1] for u in us}
             diags = [d for name, p in sh.passes.items()
                      for d in checks.site_checks(p, sh, analysis=analyses[name])]
             site.append(diags + checks.channel_checks(sh, manifest))
+        # after our checks, when this core is free again (before them, the link run's
+        # processes took it from the checks while the compile still had the other)
+        link = [i for i, u in enumerate(units) if needs_link(u.analyses)]
+        linked = pool.submit(validator.run, [glslang.Unit(sources[i][0], True) for i in link],
+                             jobs) if link else None
         messages = compiled_all.result()
         if linked is not None:  # a link run reports the compile's messages too
             for i, msgs in zip(link, linked.result()):
