@@ -434,25 +434,37 @@ def test_one_local_worker_runs_in_this_process(shader_file, tmp_path, monkeypatc
     assert all_gone(before), f"processes left running: {describe(started_since(before))}"
 
 def test_one_local_worker_from_a_script_without_a_main_guard(shader_file, tmp_path):
-    """The library's run_render(workers=1) in a plain script: the GL worker is forked before
-    Dask starts (the task imports moderngl, after which it could only be spawned, re-running
-    the script: found by hand, "the GL worker process exited with status 1")."""
+    """The library's run_render(workers=1) in a plain script, before and after a render that
+    fails (which ends the GL worker): the script runs once, as with one process. The GL worker
+    is forked before Dask starts, and forked again after the failure: spawning it (what a
+    process that has imported moderngl does) re-runs the script (found by hand, "the GL worker
+    process exited with status 1"; then in review, after a failed render)."""
     import subprocess
 
-    p = shader_file(WAVES)
+    good = shader_file(WAVES)
+    bad = tmp_path / "bad.glsl"
+    bad.write_text("void mainImage(out vec4 c, in vec2 f) { c = vec4(undefined_thing); }\n")
     script = tmp_path / "farm_script.py"
     script.write_text(
+        "print('script started', flush=True)\n"
+        "from shadertoy_cli.errors import ShadertoyError\n"
         "from shadertoy_cli.render.job import RenderJob\n"
         "from shadertoy_cli.render.runner import run_render\n"
-        f"for name, workers in (('farm', 1), ('one', None)):\n"
-        f"    run_render(RenderJob({str(p)!r}, {str(tmp_path)!r} + f'/{{name}}%02d.png',\n"
-        "                         size=(16, 8), frames=4, workers=workers))\n")
+        f"for name, shader, workers in (('farm', {str(good)!r}, 1), ('bad', {str(bad)!r}, 1),\n"
+        f"                              ('again', {str(good)!r}, 1), ('one', {str(good)!r}, None)):\n"
+        "    try:\n"
+        f"        run_render(RenderJob(shader, {str(tmp_path)!r} + f'/{{name}}%02d.png',\n"
+        "                             size=(16, 8), frames=4, workers=workers))\n"
+        "    except ShadertoyError as e:\n"
+        "        print('failed', name, flush=True)\n")
     r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
                        timeout=120, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    for n in range(4):
-        assert (tmp_path / f"farm{n:02d}.png").read_bytes() == \
-            (tmp_path / f"one{n:02d}.png").read_bytes()
+    assert r.stdout.splitlines() == ["script started", "failed bad"], r.stdout + r.stderr
+    for name in ("farm", "again"):
+        for n in range(4):
+            assert (tmp_path / f"{name}{n:02d}.png").read_bytes() == \
+                (tmp_path / f"one{n:02d}.png").read_bytes()
 
 
 def test_progress_moves_frame_by_frame_while_one_chunk_is_drawn(shader_file, tmp_path,

@@ -141,9 +141,10 @@ def _in_process_cluster(distributed: Any) -> Iterator[Any]:
 
     from shadertoy_cli.render import worker as gl_workers
 
-    # The GL worker first, forked before Dask starts a thread (as the CLI does it): the task
-    # imports moderngl here (farm/tasks.py), after which a GL worker could only be spawned,
-    # which re-runs a calling script that lacks an `if __name__ == "__main__":` guard.
+    # The GL worker first, forked before Dask starts its threads (as the CLI does it), and
+    # forked again after a failed render ended it: the in-process worker's tasks leave
+    # moderngl unimported here (farm/tasks.py), since spawning would re-run a calling script
+    # that lacks an `if __name__ == "__main__":` guard.
     gl_workers.warm_up()
     with dask.config.set(QUIET):  # read when the scheduler and worker are made
         cluster = distributed.LocalCluster(

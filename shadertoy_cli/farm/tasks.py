@@ -105,9 +105,26 @@ def _prepare_process() -> None:
         # Dask starts its worker processes as daemons, and a daemon may not start children.
         # The GL worker is one that exits with this process anyway: its pipe closes.
         proc.daemon = False
+    if _in_the_clients_process():
+        # --workers 1: the Dask worker is the caller's own process, whose GL worker was forked
+        # before Dask started (farm/cluster.py). A later one (after a failed render ended it)
+        # is forked as one process forks it: spawning would re-run a calling script that has
+        # no `if __name__ == "__main__":` guard
+        return
     # A Dask worker runs threads (its event loop, comms): forking it could hand the GL worker a
     # lock held by one of them. With moderngl imported, the render API spawns its GL worker.
     import moderngl  # noqa: F401
+
+
+def _in_the_clients_process() -> bool:
+    """Whether this task runs on the in-process worker of ``--workers 1`` (Dask's in-process
+    transport, ``inproc://``), in the client's own process."""
+    from distributed import get_worker
+
+    try:
+        return str(get_worker().address).startswith("inproc://")
+    except ValueError:  # not on a Dask worker at all
+        return False
 
 
 def render_chunk(chunk: Chunk, state: Any = None, *, plan: str | None = None,
