@@ -453,6 +453,13 @@ def main() -> int:
         verdicts.append(met)
         return "ok" if met else f"OVER the {limit:g}x bar"
 
+    def failed(r: dict, what: str) -> bool:
+        """Whether the section ``r`` could not be measured (said, and failing the run)."""
+        if "error" in r:
+            verdicts.append(False)
+            print(f"{what} failed: {r['error']}")
+        return "error" in r
+
     if "overlap" in report:
         # the bars: issue 2's draw-heavy shader, issue 6's two-buffer GIF
         for name, keys in (("marcher", ("gif_ratio", "sequence_ratio")), ("blur", ("gif_ratio",))):
@@ -471,20 +478,14 @@ def main() -> int:
               f"the GIF of the same frames {r['gif_ratio']:.2f}x")
     if "tiled_still" in report:
         r = report["tiled_still"]
-        if "error" in r:
-            verdicts.append(False)
-            print(f"tiled still failed: {r['error']}")
-        else:
+        if not failed(r, "tiled still"):
             print(f"{r['size']} PNG in {r['tile']} tiles: peak {r['cli_peak_mib']:.0f} MiB "
                   f"(CLI) + {r['worker_peak_mib']:.0f} MiB (GL worker) = {r['both_ratio']:.2f}x "
                   f"its {r['rgba8_mib']:.0f} MiB of RGBA8 "
                   f"({bar(r['both_ratio'], 1.5, below=True)})")
     if "history" in report:
         r = report["history"]
-        if "error" in r:
-            verdicts.append(False)
-            print(f"long history failed: {r['error']}")
-        else:
+        if not failed(r, "long history"):
             print(f"frame {r['frame']} of {r['shader']} (100,000 frames simulated): the CLI's "
                   f"peak {r['cli_peak_ratio']:.2f}x frame 10's "
                   f"({bar(r['cli_peak_ratio'], 1.1, below=True)}); planned "

@@ -285,12 +285,9 @@ def _operand_end(toks: list[Token], k: int, stop_colon: bool) -> int:
             if x == "?":
                 nested += 1
             elif x == ":":
-                if nested:
-                    nested -= 1
-                elif stop_colon:
+                if not nested:
                     return k
-                else:
-                    return k
+                nested -= 1
             elif x in (",", ";") or (x in ("=", "+=", "-=", "*=", "/=") and not stop_colon):
                 return k
         k += 1

@@ -252,17 +252,13 @@ def farm_frames(job: RenderJob, r: ResolvedJob, *, final_state: list | None = No
         workers = job.workers or worker_threads(client)
         tile = (auto_tile(shader, r.size, options, workers)
                 if encode is None and r.run.outputs == job.motion_blur else None)
-        if tile is not None:  # a still: progress (0, 1) and (1, 1), as from one process
-            if progress is not None:
-                progress(0, 1)
+        if tile is not None:
             yield _whole(client, r, plan_tiles(shader, r.size, r.run, options,
                                                tiles.plan_tiles(r.size, tile, job.ssaa,
                                                                 job.ssaa_filter),
                                                state=r.resume,
                                                keep_last_state=final_state is not None),
                          final_state)
-            if progress is not None:
-                progress(1, 1)
             return
         farm_plan = plan(shader, r.size, r.run, options, workers=workers,
                          chunk=chunk_for(job, r, encode), segments=segments,

@@ -144,9 +144,12 @@ def _render(job: RenderJob, r: ResolvedJob, progress: Callable[[int, int], None]
 
         # a sequence's frames are encoded by the workers: the client only writes the files
         encode = spec.ext if spec.kind == "sequence" else None
-        frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note,
-                                                 encode=encode, progress=progress)
-        progress = None  # the workers' frames drawn, as they draw them, not those written
+        if spec.kind == "still":  # progress (0, 1) and (1, 1) from the writer, as here
+            frames_iter: Iterator[Any] = farm_frames(job, r, final_state=final, note=note)
+        else:  # the frames the workers have drawn, as they draw them, not those written
+            frames_iter = farm_frames(job, r, final_state=final, note=note, encode=encode,
+                                      progress=progress)
+            progress = None
         sequence_writer = EncodedSequenceWriter
     else:
         big = (r.size[0] * job.ssaa, r.size[1] * job.ssaa)
